@@ -1,0 +1,20 @@
+//! Flight dynamics of tilt-rotor aircraft, for the flight computer and the host alike.
+//!
+//! `#![no_std]`, no heap, no panics on any input; math through `libm` and nalgebra's
+//! fixed-size types. SI units everywhere (m, s, kg, N, rad).
+//!
+//! Frames (see `shared/DESIGN.md`):
+//! - Earth frame `e`: ECEF for the WGS-84 model, local NED for the flat model;
+//! - NED frame `n`: north-east-down at the current geodetic position;
+//! - body frame `b`: x forward, y right, z down, origin at the reference point.
+//!
+//! Quaternions are Hamilton, scalar first; `q_eb` rotates body vectors into the Earth
+//! frame (`v_e = q_eb ⊗ v_b ⊗ q_eb*`).
+#![cfg_attr(not(feature = "std"), no_std)]
+#![deny(missing_docs)]
+
+pub mod atmosphere;
+pub mod earth;
+pub mod quaternion;
+
+pub use nalgebra::{Matrix3, Vector3};

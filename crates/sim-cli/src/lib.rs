@@ -1,0 +1,2 @@
+//! The tiltsim host library.
+#![deny(missing_docs)]

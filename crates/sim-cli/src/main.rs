@@ -1,0 +1,2 @@
+//! The `tiltsim` command.
+fn main() {}
