@@ -14,7 +14,11 @@
 #![deny(missing_docs)]
 
 pub mod atmosphere;
+pub mod coefficient_body;
 pub mod earth;
+pub mod flight_condition;
+pub mod integrator;
 pub mod quaternion;
+pub mod rigid_body;
 
 pub use nalgebra::{Matrix3, Vector3};

@@ -193,10 +193,10 @@ impl Quaternion {
         }
     }
 
-    /// Time derivative `q̇ = ½ q ⊗ (0, ω)` for the rate `omega_rps` of the rotated frame
+    /// Time derivative `q̇ = ½ q ⊗ (0, ω)` for the rate `omega_radps` of the rotated frame
     /// relative to the reference frame, in rotated-frame axes.
-    pub fn derivative(&self, omega_rps: &Vector3<f64>) -> Self {
-        let d = self.mul(&Self::new(0.0, omega_rps.x, omega_rps.y, omega_rps.z));
+    pub fn derivative(&self, omega_radps: &Vector3<f64>) -> Self {
+        let d = self.mul(&Self::new(0.0, omega_radps.x, omega_radps.y, omega_radps.z));
         Self::new(0.5 * d.w, 0.5 * d.x, 0.5 * d.y, 0.5 * d.z)
     }
 

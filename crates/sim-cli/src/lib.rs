@@ -1,2 +1,18 @@
-//! The tiltsim host library.
+//! The tiltsim host library: vehicle and case files, runs, reference comparisons and
+//! output files. The `tiltsim` binary and the Python package are thin layers over it.
+//!
+//! Data flows one way: files are read and validated ([`config_file`], [`vehicle_file`],
+//! [`checkcase`]) into `fdm-core` values, the run produces a [`trajectory::Trajectory`],
+//! and outputs are written atomically ([`output`]).
 #![deny(missing_docs)]
+
+pub mod checkcase;
+pub mod config_file;
+pub mod error;
+pub mod output;
+pub mod reference;
+pub mod trajectory;
+pub mod units;
+pub mod vehicle_file;
+
+pub use error::{Error, Result};

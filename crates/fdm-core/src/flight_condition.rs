@@ -1,0 +1,105 @@
+//! The flight condition: everything derived from the state and the environment that the
+//! force models and the outputs need, computed once per evaluation.
+//!
+//! - geodetic position from the Earth model, `q_nb = q_en* ⊗ q_eb` (attitude relative to
+//!   the local NED frame, whose Euler angles are the output attitude);
+//! - Earth-relative velocity in NED `v_n = C_nb v_b`; air-relative velocity in body axes
+//!   `v_air_b = v_b - C_bn w_n` for the wind `w_n` (NED, an input of every evaluation so
+//!   it may vary with position and time);
+//! - `V = |v_air_b|`, `α = atan2(w, u)`, `β = asin(v / V)` (0 at V = 0),
+//!   `q̄ = ½ ρ V²`, Mach `V / a` from the 1976 atmosphere at the geodetic altitude;
+//! - body rate relative to the Earth (and the air mass) `ω_eb = ω - C_be ω_ie`;
+//! - gravitation in body axes.
+use crate::atmosphere::{AirState, Us1976};
+use crate::earth::{EarthModel, Geodetic};
+use crate::quaternion::Quaternion;
+use crate::rigid_body::RigidBodyState;
+use libm::{asin, atan2};
+use nalgebra::Vector3;
+
+/// The world a vehicle flies in.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Environment {
+    /// The Earth model.
+    pub earth: EarthModel,
+    /// The atmosphere.
+    pub atmosphere: Us1976,
+}
+
+/// Quantities derived from the state (see the module header).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FlightCondition {
+    /// Geodetic position of the reference point.
+    pub geodetic: Geodetic,
+    /// Attitude relative to local NED.
+    pub q_nb: Quaternion,
+    /// Earth-relative velocity, NED [m/s].
+    pub v_ned_mps: Vector3<f64>,
+    /// Air-relative velocity, body axes [m/s].
+    pub v_air_b_mps: Vector3<f64>,
+    /// True airspeed [m/s].
+    pub airspeed_mps: f64,
+    /// Angle of attack [rad].
+    pub alpha_rad: f64,
+    /// Sideslip angle [rad].
+    pub beta_rad: f64,
+    /// Dynamic pressure [Pa].
+    pub dynamic_pressure_pa: f64,
+    /// Mach number [-].
+    pub mach: f64,
+    /// Ambient air.
+    pub air: AirState,
+    /// Body rate relative to the Earth, body axes [rad/s].
+    pub omega_eb_b_radps: Vector3<f64>,
+    /// Gravitational acceleration at the reference point, body axes [m/s²].
+    pub gravitation_b_mps2: Vector3<f64>,
+    /// Gravitational acceleration, local NED axes [m/s²].
+    pub gravitation_ned_mps2: Vector3<f64>,
+}
+
+impl FlightCondition {
+    /// Evaluates the flight condition of `state` in `env` with the wind `wind_ned_mps`.
+    pub fn evaluate(
+        env: &Environment,
+        state: &RigidBodyState,
+        wind_ned_mps: &Vector3<f64>,
+    ) -> Self {
+        let geodetic = env.earth.geodetic(&state.pos_e_m);
+        let q_en = env.earth.q_en(&geodetic);
+        let q_nb = q_en.conjugate().mul(&state.q_eb);
+        let v_ned = q_nb.rotate(&state.v_b_mps);
+        let v_air_b = state.v_b_mps - q_nb.inverse_rotate(wind_ned_mps);
+        let airspeed = v_air_b.norm();
+        let air = env.atmosphere.at_geometric(geodetic.altitude_m);
+        let (alpha, beta) = if airspeed > 0.0 {
+            (
+                atan2(v_air_b.z, v_air_b.x),
+                asin((v_air_b.y / airspeed).clamp(-1.0, 1.0)),
+            )
+        } else {
+            (0.0, 0.0)
+        };
+        let g_e = env.earth.gravitation_e(&state.pos_e_m);
+        let g_b = state.q_eb.inverse_rotate(&g_e);
+        let omega_ie_b = state.q_eb.inverse_rotate(&env.earth.omega_ie_e());
+        Self {
+            geodetic,
+            q_nb,
+            v_ned_mps: v_ned,
+            v_air_b_mps: v_air_b,
+            airspeed_mps: airspeed,
+            alpha_rad: alpha,
+            beta_rad: beta,
+            dynamic_pressure_pa: 0.5 * air.density_kgpm3 * airspeed * airspeed,
+            mach: if air.speed_of_sound_mps > 0.0 {
+                airspeed / air.speed_of_sound_mps
+            } else {
+                0.0
+            },
+            air,
+            omega_eb_b_radps: state.omega_b_radps - omega_ie_b,
+            gravitation_b_mps2: g_b,
+            gravitation_ned_mps2: q_nb.rotate(&g_b),
+        }
+    }
+}

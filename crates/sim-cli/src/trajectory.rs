@@ -1,0 +1,123 @@
+//! A time history as named columns, and its CSV form.
+use crate::error::{Error, Result};
+use crate::output::write_atomic;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// A table of named columns of equal length; the first is usually `time`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trajectory {
+    names: Vec<String>,
+    columns: Vec<Vec<f64>>,
+}
+
+impl Trajectory {
+    /// An empty table with these column names.
+    pub fn new(names: &[&str]) -> Self {
+        Self {
+            names: names.iter().map(|s| s.to_string()).collect(),
+            columns: vec![Vec::new(); names.len()],
+        }
+    }
+
+    /// Appends a row (extra values are ignored, missing ones are NaN).
+    pub fn push_row(&mut self, row: &[f64]) {
+        for (i, c) in self.columns.iter_mut().enumerate() {
+            c.push(row.get(i).copied().unwrap_or(f64::NAN));
+        }
+    }
+
+    /// Column names in order.
+    pub fn names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// A column by name.
+    pub fn column(&self, name: &str) -> Option<&[f64]> {
+        self.names
+            .iter()
+            .position(|n| n == name)
+            .map(|i| self.columns[i].as_slice())
+    }
+
+    /// Columns in order.
+    pub fn columns(&self) -> impl Iterator<Item = (&str, &[f64])> {
+        self.names
+            .iter()
+            .map(String::as_str)
+            .zip(self.columns.iter().map(Vec::as_slice))
+    }
+
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.columns.first().map_or(0, Vec::len)
+    }
+
+    /// True when there are no rows.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The table as CSV text (header line, then rows with full round-trip precision).
+    pub fn to_csv(&self) -> String {
+        let mut s = self.names.join(",");
+        s.push('\n');
+        for r in 0..self.len() {
+            for (i, c) in self.columns.iter().enumerate() {
+                if i > 0 {
+                    s.push(',');
+                }
+                let _ = write!(s, "{:e}", c[r]);
+            }
+            s.push('\n');
+        }
+        s
+    }
+
+    /// Writes the CSV form to `path` atomically.
+    pub fn write_csv(&self, path: &Path) -> Result<()> {
+        write_atomic(path, self.to_csv().as_bytes())
+    }
+
+    /// Reads a CSV with a header line of column names and numeric rows. Empty cells are
+    /// read as NaN.
+    pub fn read_csv(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let mut lines = text.lines();
+        let header = lines.next().ok_or_else(|| Error::Data {
+            file: path.to_path_buf(),
+            line: 1,
+            reason: "empty file: expected a header line of column names".into(),
+        })?;
+        let names: Vec<&str> = header.split(',').map(str::trim).collect();
+        let mut t = Self::new(&names);
+        for (i, line) in lines.enumerate() {
+            if line.trim().is_empty() {
+                continue;
+            }
+            let cells: Vec<&str> = line.split(',').collect();
+            if cells.len() != names.len() {
+                return Err(Error::Data {
+                    file: path.to_path_buf(),
+                    line: i + 2,
+                    reason: format!("{} cells, the header has {}", cells.len(), names.len()),
+                });
+            }
+            let mut row = Vec::with_capacity(cells.len());
+            for (c, name) in cells.iter().zip(&names) {
+                let c = c.trim();
+                row.push(if c.is_empty() {
+                    f64::NAN
+                } else {
+                    c.parse::<f64>().map_err(|_| Error::Data {
+                        file: path.to_path_buf(),
+                        line: i + 2,
+                        reason: format!("column {name}: {c:?} is not a number"),
+                    })?
+                });
+            }
+            t.push_row(&row);
+        }
+        Ok(t)
+    }
+}
