@@ -74,7 +74,7 @@ pub struct Wgs84 {
     /// Flattening f [-].
     pub flattening: f64,
     /// Rotation rate ω_ie [rad/s].
-    pub rotation_rate_rps: f64,
+    pub rotation_rate_radps: f64,
     /// Gravitational parameter GM [m³/s²].
     pub gm_m3ps2: f64,
     /// Second zonal harmonic J2 [-].
@@ -87,7 +87,7 @@ impl Default for Wgs84 {
         Self {
             semi_major_axis_m: 6_378_137.0,
             flattening: 1.0 / 298.257_223_563,
-            rotation_rate_rps: 7.292_115e-5,
+            rotation_rate_radps: 7.292_115e-5,
             gm_m3ps2: 3.986_004_418e14,
             j2: 1.082_629_821_313_8e-3,
         }
@@ -190,7 +190,7 @@ impl EarthModel {
     pub fn omega_ie_e(&self) -> Vector3<f64> {
         match self {
             Self::Flat(_) => Vector3::zeros(),
-            Self::Wgs84(w) => Vector3::new(0.0, 0.0, w.rotation_rate_rps),
+            Self::Wgs84(w) => Vector3::new(0.0, 0.0, w.rotation_rate_radps),
         }
     }
 

@@ -129,7 +129,7 @@ impl Dopri5 {
         let mut stats = IntegrationStats::default();
         let mut t = t0;
         let mut x = *x0;
-        if !(t1 > t0) {
+        if t1.partial_cmp(&t0) != Some(core::cmp::Ordering::Greater) {
             return Ok((x, stats));
         }
         let mut h = if h0 > 0.0 {

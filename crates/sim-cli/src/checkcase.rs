@@ -21,7 +21,7 @@
 //!
 //! [earth]
 //! model = "wgs84"         # or "flat"
-//! # wgs84: semi_major_axis_m, inverse_flattening, rotation_rate_degps, gm_m3ps2, j2
+//! # wgs84: semi_major_axis_m, inverse_flattening, rotation_rate_radps, gm_m3ps2, j2
 //! #        (each optional, WGS-84 values by default)
 //! # flat:  gravity_mps2 (default 9.80665), inverse_square (bool), origin_latitude_deg, …
 //!
@@ -77,8 +77,8 @@ pub struct EarthFile {
     pub semi_major_axis_m: Option<f64>,
     /// WGS-84 inverse flattening [-].
     pub inverse_flattening: Option<f64>,
-    /// Earth rotation rate [deg/s].
-    pub rotation_rate_degps: Option<f64>,
+    /// Earth rotation rate [rad/s].
+    pub rotation_rate_radps: Option<f64>,
     /// Gravitational parameter [m³/s²].
     pub gm_m3ps2: Option<f64>,
     /// Second zonal harmonic [-].
@@ -203,12 +203,10 @@ fn earth_model(path: &Path, e: &EarthFile) -> Result<EarthModel> {
                         "earth.inverse_flattening",
                         e.inverse_flattening.unwrap_or(1.0 / d.flattening),
                     )?,
-                rotation_rate_rps: finite(
+                rotation_rate_radps: finite(
                     path,
-                    "earth.rotation_rate_degps",
-                    e.rotation_rate_degps
-                        .map(f64::to_radians)
-                        .unwrap_or(d.rotation_rate_rps),
+                    "earth.rotation_rate_radps",
+                    e.rotation_rate_radps.unwrap_or(d.rotation_rate_radps),
                 )?,
                 gm_m3ps2: positive(path, "earth.gm_m3ps2", e.gm_m3ps2.unwrap_or(d.gm_m3ps2))?,
                 j2: finite(path, "earth.j2", e.j2.unwrap_or(d.j2))?,
@@ -219,7 +217,8 @@ fn earth_model(path: &Path, e: &EarthFile) -> Result<EarthModel> {
             let g = positive(
                 path,
                 "earth.gravity_mps2",
-                e.gravity_mps2.unwrap_or(fdm_core::earth::STANDARD_GRAVITY_MPS2),
+                e.gravity_mps2
+                    .unwrap_or(fdm_core::earth::STANDARD_GRAVITY_MPS2),
             )?;
             let lat = within(
                 path,
@@ -343,8 +342,20 @@ impl CheckCase {
         };
         let i = &f.initial;
         let lat = within(path, "initial.latitude_deg", i.latitude_deg, -90.0, 90.0)?;
-        let lon = within(path, "initial.longitude_deg", i.longitude_deg, -180.0, 360.0)?;
-        let alt = within(path, "initial.altitude_m", i.altitude_m, -5_000.0, 1_000_000.0)?;
+        let lon = within(
+            path,
+            "initial.longitude_deg",
+            i.longitude_deg,
+            -180.0,
+            360.0,
+        )?;
+        let alt = within(
+            path,
+            "initial.altitude_m",
+            i.altitude_m,
+            -5_000.0,
+            1_000_000.0,
+        )?;
         let v_ned = vec3(path, "initial.velocity_ned_mps", i.velocity_ned_mps)?;
         let e = vec3(path, "initial.euler_deg", i.euler_deg)?;
         let geodetic = Geodetic {
@@ -360,7 +371,9 @@ impl CheckCase {
         let q_eb = earth.q_en(&geodetic).mul(&q_nb);
         let omega_ie_b = q_eb.inverse_rotate(&earth.omega_ie_e());
         let omega_b = match (i.body_rate_inertial_degps, i.body_rate_earth_degps) {
-            (Some(w), None) => vec3(path, "initial.body_rate_inertial_degps", w)?.map(f64::to_radians),
+            (Some(w), None) => {
+                vec3(path, "initial.body_rate_inertial_degps", w)?.map(f64::to_radians)
+            }
             (None, Some(w)) => {
                 vec3(path, "initial.body_rate_earth_degps", w)?.map(f64::to_radians) + omega_ie_b
             }
@@ -456,7 +469,7 @@ impl CheckCase {
         let e = fc.q_nb.to_euler();
         let w = s.omega_b_radps;
         let (ang, omega_ie) = match self.env.earth {
-            EarthModel::Wgs84(w) => (w.rotation_rate_rps * t, w.rotation_rate_rps),
+            EarthModel::Wgs84(w) => (w.rotation_rate_radps * t, w.rotation_rate_radps),
             EarthModel::Flat(_) => (0.0, 0.0),
         };
         // ECI axes coincide with ECEF at t = 0.

@@ -50,7 +50,11 @@ pub fn positive(file: &Path, key: &str, value: f64) -> Result<f64> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
-        Err(Error::config(file, key, format!("must be a finite positive number, got {value}")))
+        Err(Error::config(
+            file,
+            key,
+            format!("must be a finite positive number, got {value}"),
+        ))
     }
 }
 
@@ -59,7 +63,11 @@ pub fn finite(file: &Path, key: &str, value: f64) -> Result<f64> {
     if value.is_finite() {
         Ok(value)
     } else {
-        Err(Error::config(file, key, format!("must be finite, got {value}")))
+        Err(Error::config(
+            file,
+            key,
+            format!("must be finite, got {value}"),
+        ))
     }
 }
 
@@ -68,6 +76,10 @@ pub fn within(file: &Path, key: &str, value: f64, lo: f64, hi: f64) -> Result<f6
     if value.is_finite() && value >= lo && value <= hi {
         Ok(value)
     } else {
-        Err(Error::config(file, key, format!("must lie within [{lo}, {hi}], got {value}")))
+        Err(Error::config(
+            file,
+            key,
+            format!("must lie within [{lo}, {hi}], got {value}"),
+        ))
     }
 }

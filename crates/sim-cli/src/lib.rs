@@ -7,6 +7,7 @@
 #![deny(missing_docs)]
 
 pub mod checkcase;
+pub mod checkcase_report;
 pub mod config_file;
 pub mod error;
 pub mod output;

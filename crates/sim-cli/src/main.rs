@@ -1,2 +1,85 @@
-//! The `tiltsim` command.
-fn main() {}
+//! The `tiltsim` command. With no arguments it runs the built-in default job: every NESC
+//! 6-DOF check-case in `assets/checkcases`, printing the comparison with the reference
+//! tools and writing the trajectories to `out/checkcases/`.
+use clap::{Parser, Subcommand};
+use sim_cli::checkcase_report::{comparison_table, default_cases, run_case};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "tiltsim",
+    version,
+    about = "Tilt-rotor flight dynamics and fly-by-wire"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Fly 6-DOF check-cases and compare them with their reference trajectories.
+    Checkcase {
+        /// Case files (default: all of assets/checkcases).
+        files: Vec<PathBuf>,
+        /// Output directory for trajectories and comparisons.
+        #[arg(long, default_value = "out/checkcases")]
+        out: PathBuf,
+        /// Print only the one-line verdict per case.
+        #[arg(long)]
+        quiet: bool,
+    },
+}
+
+fn checkcases(files: Vec<PathBuf>, out: PathBuf, quiet: bool) -> Result<bool, sim_cli::Error> {
+    let files = if files.is_empty() {
+        default_cases()
+    } else {
+        files
+    };
+    if files.is_empty() {
+        return Err(sim_cli::Error::Run("no check-case files found".into()));
+    }
+    let mut all_pass = true;
+    let mut summary = Vec::new();
+    for f in &files {
+        let r = run_case(f, Some(&out))?;
+        let pass = r.comparison.pass();
+        all_pass &= pass;
+        if !quiet {
+            println!("{}", comparison_table(&r));
+        }
+        let n = r.comparison.columns.len();
+        let ok = r.comparison.columns.iter().filter(|c| c.pass).count();
+        summary.push(format!(
+            "  {:<10} {:>3}/{:<3} columns within the tools' spread  {:>8.3} s  {}",
+            r.name,
+            ok,
+            n,
+            r.run_seconds,
+            if pass { "PASS" } else { "FAIL" }
+        ));
+    }
+    println!("NESC check-cases (trajectories in {}):", out.display());
+    for s in summary {
+        println!("{s}");
+    }
+    Ok(all_pass)
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        None => checkcases(Vec::new(), PathBuf::from("out/checkcases"), false),
+        Some(Command::Checkcase { files, out, quiet }) => checkcases(files, out, quiet),
+    };
+    match result {
+        Ok(true) => ExitCode::SUCCESS,
+        Ok(false) => ExitCode::from(1),
+        Err(e) => {
+            eprintln!("tiltsim: error: {e}");
+            ExitCode::from(e.exit_code() as u8)
+        }
+    }
+}

@@ -55,9 +55,7 @@ pub fn tolerance_floor(column: &str) -> f64 {
         1e-5
     } else if c == "longitude_deg" || c == "latitude_deg" {
         1e-9
-    } else if c.starts_with("eulerAngle_deg") {
-        1e-6
-    } else if c.starts_with("bodyAngularRate") {
+    } else if c.starts_with("eulerAngle_deg") || c.starts_with("bodyAngularRate") {
         1e-6
     } else if c == "altitudeRateWrtMsl_ft_min" {
         1e-3

@@ -112,9 +112,10 @@ pub struct VehicleFile {
 pub fn validate_mass(file: &Path, prefix: &str, m: &MassProperties) -> Result<()> {
     m.validate().map_err(|e| {
         let (key, reason) = match e {
-            MassPropertiesError::NonPositiveMass => {
-                ("mass_kg", format!("must be a finite positive mass, got {}", m.mass_kg))
-            }
+            MassPropertiesError::NonPositiveMass => (
+                "mass_kg",
+                format!("must be a finite positive mass, got {}", m.mass_kg),
+            ),
             MassPropertiesError::NotFinite => ("inertia", "holds a non-finite value".into()),
             MassPropertiesError::InertiaNotSymmetric => ("inertia", "is not symmetric".into()),
             MassPropertiesError::InertiaNotPositiveDefinite => (
@@ -170,7 +171,11 @@ impl VehicleFile {
         }
         for (k, v) in [("aero.span_m", a.span_m), ("aero.chord_m", a.chord_m)] {
             if v < 0.0 {
-                return Err(Error::config(path, k, format!("must not be negative, got {v}")));
+                return Err(Error::config(
+                    path,
+                    k,
+                    format!("must not be negative, got {v}"),
+                ));
             }
         }
         Ok(CoefficientBody {
