@@ -13,8 +13,10 @@
 #![cfg_attr(not(feature = "std"), no_std)]
 #![deny(missing_docs)]
 
+pub mod actuator;
 pub mod atmosphere;
 pub mod earth;
+pub mod landing_gear;
 pub mod quaternion;
 
 pub use nalgebra::{Matrix3, Vector3};
