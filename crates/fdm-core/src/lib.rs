@@ -13,11 +13,13 @@
 #![cfg_attr(not(feature = "std"), no_std)]
 #![deny(missing_docs)]
 
+pub mod actuator;
 pub mod atmosphere;
 pub mod coefficient_body;
 pub mod earth;
 pub mod flight_condition;
 pub mod integrator;
+pub mod landing_gear;
 pub mod quaternion;
 pub mod rigid_body;
 
