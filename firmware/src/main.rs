@@ -1,0 +1,86 @@
+//! Cortex-M4F smoke program for tiltsim's no_std crates (QEMU `mps2-an386`).
+//!
+//! Round-trips Euler angles through `fdm_core::quaternion::Quaternion` and converts a
+//! geodetic point to ECEF with `fdm_core::earth::Wgs84`, compares with reference values
+//! computed on the host, prints the results over semihosting and exits with status 0
+//! (1 if a check fails, 101 on panic, 3 on a CPU fault).
+//! The last line printed on success is `firmware-smoke: OK`.
+#![no_std]
+#![no_main]
+#![deny(unsafe_op_in_unsafe_fn)]
+
+mod rt;
+mod semihosting;
+
+use core::fmt::Write;
+use fdm_core::earth::{Geodetic, Wgs84};
+use fdm_core::quaternion::{EulerAngles, Quaternion};
+use semihosting::LineWriter;
+
+/// Largest accepted error of the Euler round trip [rad].
+const EULER_TOLERANCE_RAD: f64 = 1e-12;
+/// Largest accepted ECEF error per axis [m].
+const ECEF_TOLERANCE_M: f64 = 1e-6;
+/// 48° N, 11° E, 500 m.
+const POINT: Geodetic = Geodetic {
+    latitude_rad: 0.837_758_040_957_278_2,
+    longitude_rad: 0.191_986_217_719_376_24,
+    altitude_m: 500.0,
+};
+/// ECEF of `POINT` (WGS-84), from the closed form evaluated in double precision on the
+/// host (Python `math`).
+const POINT_ECEF_M: [f64; 3] = [4_197_489.243_355_404, 815_909.256_725_671_2, 4_717_247.902_528_144];
+
+fn abs(x: f64) -> f64 {
+    if x < 0.0 {
+        -x
+    } else {
+        x
+    }
+}
+
+/// Entry point, called by the reset handler in `rt`.
+extern "C" fn firmware_main() -> ! {
+    let mut out = LineWriter::new();
+    let mut ok = true;
+
+    let euler = EulerAngles { roll_rad: 0.3, pitch_rad: -0.4, yaw_rad: 2.5 };
+    // black_box: keep the computation on the target instead of folding it at build time.
+    let back = Quaternion::from_euler(core::hint::black_box(&euler)).to_euler();
+    let euler_err = abs(back.roll_rad - euler.roll_rad)
+        .max(abs(back.pitch_rad - euler.pitch_rad))
+        .max(abs(back.yaw_rad - euler.yaw_rad));
+    ok &= euler_err <= EULER_TOLERANCE_RAD;
+    let _ = writeln!(
+        out,
+        "firmware-smoke: euler 3-2-1 round trip max error {euler_err:e} rad"
+    );
+
+    let ecef = Wgs84::default().geodetic_to_ecef(core::hint::black_box(&POINT));
+    let ecef_err = abs(ecef.x - POINT_ECEF_M[0])
+        .max(abs(ecef.y - POINT_ECEF_M[1]))
+        .max(abs(ecef.z - POINT_ECEF_M[2]));
+    ok &= ecef_err <= ECEF_TOLERANCE_M;
+    let _ = writeln!(
+        out,
+        "firmware-smoke: wgs84 ecef of 48N 11E 500m = ({:.3}, {:.3}, {:.3}) m, error {ecef_err:e} m",
+        ecef.x, ecef.y, ecef.z
+    );
+    let _ = writeln!(out, "firmware-smoke: fbw parameter layout v{}", fbw::PARAMETER_LAYOUT_VERSION);
+
+    if ok {
+        let _ = writeln!(out, "firmware-smoke: OK");
+        semihosting::exit(0)
+    } else {
+        let _ = writeln!(out, "firmware-smoke: FAILED (error above tolerance)");
+        semihosting::exit(1)
+    }
+}
+
+#[panic_handler]
+fn panic(info: &core::panic::PanicInfo) -> ! {
+    let mut out = LineWriter::new();
+    let _ = writeln!(out, "firmware-smoke: PANIC: {info}");
+    out.flush();
+    semihosting::exit(101)
+}
