@@ -15,6 +15,8 @@
 
 pub mod atmosphere;
 pub mod earth;
+pub mod motor;
+pub mod propeller;
 pub mod quaternion;
 
 pub use nalgebra::{Matrix3, Vector3};
