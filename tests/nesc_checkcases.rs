@@ -25,7 +25,10 @@ fn check(case: &str) {
     }
     let compared: std::collections::BTreeSet<String> =
         c.columns.iter().map(|r| r.column.clone()).collect();
-    assert_eq!(compared, expected, "columns compared vs columns in the reference files");
+    assert_eq!(
+        compared, expected,
+        "columns compared vs columns in the reference files"
+    );
     let failures: Vec<String> = c
         .columns
         .iter()
@@ -84,7 +87,11 @@ fn the_adaptive_reference_integrator_agrees_with_rk4() {
     let fixed = run_case(&path, None).unwrap();
     let a = adaptive.trajectory.column("altitudeMsl_ft").unwrap();
     let f = fixed.trajectory.column("altitudeMsl_ft").unwrap();
-    let worst = a.iter().zip(f).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+    let worst = a
+        .iter()
+        .zip(f)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
     assert!(worst < 1e-6, "RK4 vs Dormand–Prince altitude: {worst} ft");
     assert!(adaptive.comparison.pass());
     let _ = std::fs::remove_dir_all(&dir);

@@ -20,6 +20,8 @@ pub mod earth;
 pub mod flight_condition;
 pub mod integrator;
 pub mod landing_gear;
+pub mod motor;
+pub mod propeller;
 pub mod quaternion;
 pub mod rigid_body;
 

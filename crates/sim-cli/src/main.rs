@@ -41,6 +41,10 @@ fn checkcases(files: Vec<PathBuf>, out: PathBuf, quiet: bool) -> Result<bool, si
     if files.is_empty() {
         return Err(sim_cli::Error::Run("no check-case files found".into()));
     }
+    // Validate every file before flying any, so bad input writes nothing.
+    for f in &files {
+        sim_cli::checkcase::CheckCase::load(f)?;
+    }
     let mut all_pass = true;
     let mut summary = Vec::new();
     for f in &files {
