@@ -13,6 +13,7 @@
 #![cfg_attr(not(feature = "std"), no_std)]
 #![deny(missing_docs)]
 
+pub mod aerodynamics;
 pub mod atmosphere;
 pub mod earth;
 pub mod quaternion;
