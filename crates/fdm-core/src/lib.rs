@@ -14,6 +14,7 @@
 #![deny(missing_docs)]
 
 pub mod actuator;
+pub mod aerodynamics;
 pub mod atmosphere;
 pub mod coefficient_body;
 pub mod earth;
