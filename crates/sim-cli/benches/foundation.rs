@@ -2,6 +2,7 @@
 //! evaluation (ns), and the wall time of each NESC check-case run.
 //!
 //! `cargo bench -p sim-cli --bench foundation`
+#![allow(missing_docs)] // criterion_group! generates undocumented items
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use sim_cli::checkcase::CheckCase;
 use sim_cli::checkcase_report::default_cases;
