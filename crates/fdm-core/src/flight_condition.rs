@@ -24,6 +24,9 @@ pub struct Environment {
     pub earth: EarthModel,
     /// The atmosphere.
     pub atmosphere: Us1976,
+    /// Height of the (flat) ground above the ellipsoid, or above the flat Earth's origin,
+    /// where landing gear meets it [m].
+    pub ground_altitude_m: f64,
 }
 
 /// Quantities derived from the state (see the module header).

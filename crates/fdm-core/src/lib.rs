@@ -25,5 +25,7 @@ pub mod motor;
 pub mod propeller;
 pub mod quaternion;
 pub mod rigid_body;
+pub mod rotor_coupling;
+pub mod tiltrotor;
 
 pub use nalgebra::{Matrix3, Vector3};

@@ -392,7 +392,7 @@ pub struct Propeller {
 }
 
 /// Loads of one propeller at its hub, rotor frame, and derived operating figures.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct RotorLoads {
     /// Force on the airframe at the hub, rotor frame \[N\]: `F_T x_r` plus the H-force.
     pub force_r_n: Vector3<f64>,

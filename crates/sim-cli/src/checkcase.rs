@@ -409,7 +409,11 @@ impl CheckCase {
             name: f.name,
             description: f.description,
             body,
-            env: Environment { earth, atmosphere },
+            env: Environment {
+                earth,
+                atmosphere,
+                ground_altitude_m: 0.0,
+            },
             initial,
             duration_s,
             output_interval_s,

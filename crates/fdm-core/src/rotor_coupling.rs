@@ -1,0 +1,245 @@
+//! Multibody coupling of tilting, spinning rotors with the airframe (METHODS §1.1, after
+//! Su et al. 2022 [S 7, 14–32]).
+//!
+//! Each rotor assembly (rotor plus the nacelle that tilts with it) has mass `m_i` with its
+//! centre at the hub, and inertia `J_i^r` about the hub in its own frame `r` (x_r = thrust
+//! and spin axis, axisymmetric about x_r). The assembly tilts by `δ_i` about the body axis
+//! `a_i` through the pivot `q_i`; its frame is `C_br(δ) = R(a_i, δ_i) C_br0`, so the hub sits
+//! at `p_i = q_i + C_br ℓ_r` for the pylon vector `ℓ_r` (rotor frame). Its angular velocity
+//! relative to the airframe is `ω_i^rel = δ̇_i a_i + Ω_i x_r` (Ω: spin rate, rad/s).
+//!
+//! With `ℓ = C_br ℓ_r` and body-frame time derivatives:
+//! - hub velocity and acceleration relative to the airframe:
+//!   `ṗ_i = δ̇ a × ℓ`, `p̈_i = δ̈ a × ℓ + δ̇ a × (δ̇ a × ℓ)`;
+//! - whole-vehicle mass properties (configuration dependent, [S 20]):
+//!   `m = m_B + Σ m_i`, `m c = m_B c_B + Σ m_i p_i`,
+//!   `I_O = I_B,O + Σ [J_i + m_i (|p_i|² 1 - p_i p_iᵀ)]`, `J_i = C_br J_i^r C_rb`;
+//! - internal linear momentum `Σ m_i ṗ_i` and angular momentum about O
+//!   `h = Σ [m_i p_i × ṗ_i + J_i ω_i^rel]`;
+//! - the extra loads that the rigid-body equations of [`crate::rigid_body`] need, because
+//!   they treat the vehicle as rigid with the current `m, c, I_O`:
+//!   `F_int = -Σ m_i (p̈_i + 2 ω × ṗ_i)` (inertial force of tilting rotors, [S 29]) and
+//!   `M_int = -(İ_O ω + ḣ + ω × h)` with
+//!   `İ_O = Σ [[ω_t×] J_i - J_i [ω_t×] + m_i (2 p_i·ṗ_i 1 - ṗ_i p_iᵀ - p_i ṗ_iᵀ)]`
+//!   (`ω_t = δ̇ a`: the rotor frame turns with tilt only) and
+//!   `ḣ = Σ [m_i p_i × p̈_i + J̇_i ω_i^rel + J_i (δ̈ a + Ω̇ x_r + Ω (ω_t × x_r))]`.
+//!   These are the rotor-acceleration, inertia-rate and gyroscopic moments of [S 30–32];
+//!   the `J_i Ω̇ x_r` part is the reaction torque of spin acceleration.
+//!
+//! With no external load the total linear momentum `m v_O + ω × (m c) + Σ m_i ṗ_i` and the
+//! total angular momentum are conserved exactly by these equations; the tests check it.
+use crate::rigid_body::{Loads, MassProperties};
+use libm::{cos, sin};
+use nalgebra::{Matrix3, Vector3};
+
+/// The fixed geometry and inertia of one tilting rotor assembly.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RotorBody {
+    /// Mass of the tilting assembly (rotor, hub, nacelle) [kg], centred at the hub.
+    pub mass_kg: f64,
+    /// Inertia about the hub in the rotor frame (x_r = spin axis) [kg·m²]; axisymmetric
+    /// about x_r.
+    pub inertia_r_kgm2: Matrix3<f64>,
+    /// Tilt pivot, body axes, from the reference point [m].
+    pub pivot_b_m: Vector3<f64>,
+    /// Hub relative to the pivot, rotor frame [m] (the pylon).
+    pub pylon_r_m: Vector3<f64>,
+    /// Unit tilt axis, body axes (body y for a conventional tilt-rotor).
+    pub tilt_axis_b: Vector3<f64>,
+    /// Rotor frame at zero tilt: `C_br0` (columns: x_r, y_r, z_r in body axes).
+    pub c_br0: Matrix3<f64>,
+}
+
+/// The motion of one rotor at an instant.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RotorMotion {
+    /// Tilt angle [rad].
+    pub tilt_rad: f64,
+    /// Tilt rate [rad/s].
+    pub tilt_rate_radps: f64,
+    /// Tilt acceleration [rad/s²].
+    pub tilt_accel_radps2: f64,
+    /// Spin rate about x_r [rad/s] (signed: positive is right-handed about x_r).
+    pub spin_radps: f64,
+    /// Spin acceleration [rad/s²].
+    pub spin_accel_radps2: f64,
+}
+
+/// Rotation by `angle` about the unit axis `a` (Rodrigues).
+pub fn axis_rotation(a: &Vector3<f64>, angle_rad: f64) -> Matrix3<f64> {
+    let (s, c) = (sin(angle_rad), cos(angle_rad));
+    let k = a.cross_matrix();
+    Matrix3::identity() + k * s + k * k * (1.0 - c)
+}
+
+/// One rotor's geometry at its current tilt.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RotorPose {
+    /// Rotor frame to body: `C_br`.
+    pub c_br: Matrix3<f64>,
+    /// Hub position, body axes [m].
+    pub hub_b_m: Vector3<f64>,
+    /// Hub velocity relative to the airframe [m/s].
+    pub hub_rate_b_mps: Vector3<f64>,
+    /// Hub acceleration relative to the airframe [m/s²].
+    pub hub_accel_b_mps2: Vector3<f64>,
+    /// Inertia about the hub, body axes [kg·m²].
+    pub inertia_b_kgm2: Matrix3<f64>,
+}
+
+impl RotorBody {
+    /// The pose at a given motion.
+    pub fn pose(&self, m: &RotorMotion) -> RotorPose {
+        let c_br = axis_rotation(&self.tilt_axis_b, m.tilt_rad) * self.c_br0;
+        let l = c_br * self.pylon_r_m;
+        let wt = self.tilt_axis_b * m.tilt_rate_radps;
+        let at = self.tilt_axis_b * m.tilt_accel_radps2;
+        RotorPose {
+            c_br,
+            hub_b_m: self.pivot_b_m + l,
+            hub_rate_b_mps: wt.cross(&l),
+            hub_accel_b_mps2: at.cross(&l) + wt.cross(&wt.cross(&l)),
+            inertia_b_kgm2: c_br * self.inertia_r_kgm2 * c_br.transpose(),
+        }
+    }
+}
+
+/// Whole-vehicle mass properties and the internal-motion loads (see the module header).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CoupledBody {
+    /// Mass properties of the whole vehicle at this configuration.
+    pub mass: MassProperties,
+    /// The internal-motion loads `F_int`, `M_int` to add to the external loads.
+    pub internal_loads: Loads,
+    /// Internal linear momentum `Σ m_i ṗ_i`, body axes [kg·m/s].
+    pub internal_momentum_b: Vector3<f64>,
+    /// Internal angular momentum about the reference point `h`, body axes [kg·m²/s].
+    pub internal_angular_momentum_b: Vector3<f64>,
+}
+
+/// Combines the airframe with its rotors at their current motion.
+///
+/// `airframe` holds the mass properties of everything that does not tilt; `omega_b` is the
+/// body rate relative to inertial space. `poses[i]` must be `rotors[i].pose(&motions[i])`.
+pub fn couple(
+    airframe: &MassProperties,
+    rotors: &[RotorBody],
+    motions: &[RotorMotion],
+    poses: &[RotorPose],
+    omega_b_radps: &Vector3<f64>,
+) -> CoupledBody {
+    let w = *omega_b_radps;
+    let mut m = airframe.mass_kg;
+    let mut mc = airframe.cg_b_m * airframe.mass_kg;
+    // Inertia about the reference point O.
+    let mut i_o = airframe.inertia_ref_b();
+    let mut i_o_dot = Matrix3::zeros();
+    let mut f_int = Vector3::zeros();
+    let mut h = Vector3::zeros();
+    let mut h_dot = Vector3::zeros();
+    let mut p_int = Vector3::zeros();
+    for ((rb, mo), ps) in rotors.iter().zip(motions).zip(poses) {
+        let mi = rb.mass_kg;
+        let p = ps.hub_b_m;
+        let pd = ps.hub_rate_b_mps;
+        let pdd = ps.hub_accel_b_mps2;
+        let j = ps.inertia_b_kgm2;
+        let x_r = ps.c_br.column(0).into_owned();
+        let wt = rb.tilt_axis_b * mo.tilt_rate_radps;
+        let w_rel = wt + x_r * mo.spin_radps;
+        let wtx = wt.cross_matrix();
+        let j_dot = wtx * j - j * wtx;
+
+        m += mi;
+        mc += p * mi;
+        i_o += j + (Matrix3::identity() * p.norm_squared() - p * p.transpose()) * mi;
+        i_o_dot += j_dot
+            + (Matrix3::identity() * (2.0 * p.dot(&pd)) - pd * p.transpose() - p * pd.transpose())
+                * mi;
+        f_int -= (pdd + 2.0 * w.cross(&pd)) * mi;
+        p_int += pd * mi;
+        h += p.cross(&pd) * mi + j * w_rel;
+        let w_rel_dot = rb.tilt_axis_b * mo.tilt_accel_radps2
+            + x_r * mo.spin_accel_radps2
+            + wt.cross(&x_r) * mo.spin_radps;
+        h_dot += p.cross(&pdd) * mi + j_dot * w_rel + j * w_rel_dot;
+    }
+    let c = if m > 0.0 { mc / m } else { Vector3::zeros() };
+    // Back to inertia about the CG for MassProperties (it adds the parallel axes again).
+    let i_cg = i_o - (Matrix3::identity() * c.norm_squared() - c * c.transpose()) * m;
+    let m_int = -(i_o_dot * w + h_dot + w.cross(&h));
+    CoupledBody {
+        mass: MassProperties {
+            mass_kg: m,
+            cg_b_m: c,
+            inertia_cg_b_kgm2: i_cg,
+        },
+        internal_loads: Loads {
+            force_b_n: f_int,
+            moment_b_nm: m_int,
+        },
+        internal_momentum_b: p_int,
+        internal_angular_momentum_b: h,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tilting_the_assembly_turns_thrust_from_forward_to_up() {
+        let rb = RotorBody {
+            mass_kg: 1.0,
+            inertia_r_kgm2: Matrix3::identity(),
+            pivot_b_m: Vector3::zeros(),
+            pylon_r_m: Vector3::new(0.5, 0.0, 0.0),
+            tilt_axis_b: Vector3::y(),
+            c_br0: Matrix3::identity(),
+        };
+        let at = |deg: f64| {
+            rb.pose(&RotorMotion {
+                tilt_rad: deg.to_radians(),
+                ..Default::default()
+            })
+        };
+        let x0 = at(0.0).c_br.column(0).into_owned();
+        let x90 = at(90.0).c_br.column(0).into_owned();
+        assert!((x0 - Vector3::x()).norm() < 1e-15);
+        assert!(
+            (x90 + Vector3::z()).norm() < 1e-15,
+            "90° tilt must thrust along -z"
+        );
+        assert!((at(90.0).hub_b_m - Vector3::new(0.0, 0.0, -0.5)).norm() < 1e-15);
+    }
+
+    #[test]
+    fn mass_properties_of_a_rigid_configuration_match_the_parallel_axis_sum() {
+        let airframe = MassProperties {
+            mass_kg: 10.0,
+            cg_b_m: Vector3::new(0.1, 0.0, 0.0),
+            inertia_cg_b_kgm2: Matrix3::from_diagonal(&Vector3::new(1.0, 2.0, 2.5)),
+        };
+        let rb = RotorBody {
+            mass_kg: 2.0,
+            inertia_r_kgm2: Matrix3::from_diagonal(&Vector3::new(0.02, 0.01, 0.01)),
+            pivot_b_m: Vector3::new(0.5, 1.0, 0.0),
+            pylon_r_m: Vector3::zeros(),
+            tilt_axis_b: Vector3::y(),
+            c_br0: Matrix3::identity(),
+        };
+        let mo = RotorMotion::default();
+        let ps = rb.pose(&mo);
+        let cb = couple(&airframe, &[rb], &[mo], &[ps], &Vector3::zeros());
+        assert!((cb.mass.mass_kg - 12.0).abs() < 1e-15);
+        let c = (Vector3::new(0.1, 0.0, 0.0) * 10.0 + Vector3::new(0.5, 1.0, 0.0) * 2.0) / 12.0;
+        assert!((cb.mass.cg_b_m - c).norm() < 1e-15);
+        // Izz about the combined CG by hand: airframe 2.5 + 10·d1², rotor 0.01 + 2·d2².
+        let d1 = Vector3::new(0.1, 0.0, 0.0) - c;
+        let d2 = Vector3::new(0.5, 1.0, 0.0) - c;
+        let izz =
+            2.5 + 10.0 * (d1.x * d1.x + d1.y * d1.y) + 0.01 + 2.0 * (d2.x * d2.x + d2.y * d2.y);
+        assert!((cb.mass.inertia_cg_b_kgm2[(2, 2)] - izz).abs() < 1e-12);
+        assert!(cb.internal_loads.force_b_n.norm() == 0.0);
+    }
+}

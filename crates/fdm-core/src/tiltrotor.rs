@@ -1,0 +1,384 @@
+//! The assembled tilt-rotor aircraft (METHODS §1): airframe aerodynamics, tilting
+//! propellers with motors and tilt actuators, control-surface actuators, landing gear and
+//! the rotor multibody coupling, on either Earth model.
+//!
+//! The executive evaluates the models in a fixed order and never lets one reach into
+//! another's state:
+//! 1. flight condition from the rigid-body state ([`crate::flight_condition`]);
+//! 2. actuator and motor rates from their states and commands (tilt δ̇, surface rates,
+//!    rotor ṅ), and the tilt acceleration `δ̈ = -δ̇/τ` of the first-order tilt law (0 when
+//!    rate-limited or stuck);
+//! 3. rotor poses and the whole-vehicle mass properties ([`crate::rotor_coupling`]);
+//! 4. loads: airframe aerodynamics at the surface positions; each propeller from the air
+//!    velocity at its hub `v_air + ω_eb × p_i + ṗ_i` in its own frame, moved to the
+//!    reference point (`M += p_i × F_i`); landing gear; the internal-motion loads;
+//! 5. the rigid-body equations with the current mass properties ([`crate::rigid_body`]).
+//!
+//! State layout ([`STATE_LEN`] scalars): rigid body (13, as [`RigidBodyState`]), rotor
+//! speeds n_i [rev/s] (`MAX_ROTORS`), tilt angles δ_i [rad] (`MAX_ROTORS`), surface
+//! positions [rad] (`MAX_SURFACES`); entries past the vehicle's counts stay zero.
+//! Tilt: δ = 0 thrust along the zero-tilt rotor axis (body +x for a conventional layout),
+//! δ = 90° thrust along -z (hover).
+use crate::actuator::{Actuator, ActuatorMode, ActuatorParams};
+use crate::aerodynamics::{self, AeroLoads, AeroParams, AirData};
+use crate::flight_condition::{Environment, FlightCondition};
+use crate::landing_gear::{GearBodyState, GearInputs, GearOutput, LandingGear};
+use crate::motor::{Motor, MotorHealth};
+use crate::propeller::{Propeller, RotorInflow, RotorLoads};
+use crate::rigid_body::{self, Loads, MassProperties, RigidBodyState};
+use crate::rotor_coupling::{couple, RotorBody, RotorMotion, RotorPose};
+use core::f64::consts::PI;
+use nalgebra::{SVector, Vector3};
+
+/// The compiled maximum number of rotors.
+pub const MAX_ROTORS: usize = 8;
+/// The compiled maximum number of control surfaces.
+pub const MAX_SURFACES: usize = aerodynamics::MAX_SURFACES;
+/// Offset of the rotor speeds in the state vector.
+pub const SPEED_OFFSET: usize = rigid_body::STATE_LEN;
+/// Offset of the tilt angles in the state vector.
+pub const TILT_OFFSET: usize = SPEED_OFFSET + MAX_ROTORS;
+/// Offset of the surface positions in the state vector.
+pub const SURFACE_OFFSET: usize = TILT_OFFSET + MAX_ROTORS;
+/// Length of the packed aircraft state.
+pub const STATE_LEN: usize = SURFACE_OFFSET + MAX_SURFACES;
+
+/// The packed aircraft state.
+pub type StateVector = SVector<f64, STATE_LEN>;
+
+/// One propulsion unit: the tilting assembly, its propeller, motor and tilt actuator.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RotorUnit {
+    /// Geometry and inertia of the tilting assembly.
+    pub body: RotorBody,
+    /// The propeller (its spin sense sets the sign of the spin rate).
+    pub propeller: Propeller,
+    /// The motor and its speed controller.
+    pub motor: Motor,
+    /// The tilt actuator (a fixed rotor has `min = max`-like tight limits and any rate).
+    pub tilt: ActuatorParams,
+}
+
+/// A tilt-rotor aircraft.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TiltRotor {
+    /// Mass properties of everything that does not tilt (airframe, fixed equipment).
+    pub airframe: MassProperties,
+    /// Airframe aerodynamics (its surface list sets the surface count).
+    pub aero: AeroParams,
+    /// Propulsion units; the first `rotor_count` are used.
+    pub rotors: [RotorUnit; MAX_ROTORS],
+    /// Number of propulsion units.
+    pub rotor_count: usize,
+    /// Surface actuators, in the order of `aero.surfaces`.
+    pub surface_actuators: [ActuatorParams; MAX_SURFACES],
+    /// Landing gear.
+    pub gear: LandingGear,
+}
+
+/// Commands to the actuators.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Commands {
+    /// Rotor speed commands to the speed controllers [rev/s].
+    pub rotor_speed_revps: [f64; MAX_ROTORS],
+    /// Tilt angle commands [rad].
+    pub tilt_rad: [f64; MAX_ROTORS],
+    /// Surface deflection commands [rad].
+    pub surface_rad: [f64; MAX_SURFACES],
+    /// Landing-gear steering and brakes.
+    pub gear: GearInputs,
+}
+
+/// Failures in force at an instant.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Faults {
+    /// Health of each motor.
+    pub motor: [MotorHealth; MAX_ROTORS],
+    /// Health of each tilt actuator.
+    pub tilt: [ActuatorMode; MAX_ROTORS],
+    /// Health of each surface actuator.
+    pub surface: [ActuatorMode; MAX_SURFACES],
+}
+
+/// Everything the derivative evaluation computed, for logging and control.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Outputs {
+    /// The flight condition.
+    pub flight: FlightCondition,
+    /// Whole-vehicle mass properties at this configuration.
+    pub mass: MassProperties,
+    /// Airframe aerodynamics.
+    pub aero: AeroLoads,
+    /// Each propeller's loads in its own frame.
+    pub rotor: [RotorLoads; MAX_ROTORS],
+    /// Each propeller's loads in body axes about the reference point.
+    pub rotor_loads_b: [Loads; MAX_ROTORS],
+    /// Landing gear.
+    pub gear: GearOutput,
+    /// Internal-motion (multibody) loads.
+    pub internal: Loads,
+    /// Gravity on the whole vehicle, body axes [N].
+    pub gravity_b_n: Vector3<f64>,
+    /// Sum of aerodynamic, propeller and gear loads (no gravity, no internal loads).
+    pub external: Loads,
+    /// Load factor: external force over weight, body axes [-] (`-z` is 1 in level flight).
+    pub load_factor_b: Vector3<f64>,
+    /// Airframe share of the load factor: aerodynamic force along local up over weight.
+    pub airframe_load_factor: f64,
+    /// Propeller share of the load factor: rotor force along local up over weight.
+    pub propeller_load_factor: f64,
+    /// Tilt rates [rad/s].
+    pub tilt_rate_radps: [f64; MAX_ROTORS],
+}
+
+/// The aircraft state, unpacked.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AircraftState {
+    /// Rigid-body state.
+    pub body: RigidBodyState,
+    /// Rotor speeds [rev/s] (non-negative).
+    pub rotor_speed_revps: [f64; MAX_ROTORS],
+    /// Tilt angles [rad].
+    pub tilt_rad: [f64; MAX_ROTORS],
+    /// Surface positions [rad].
+    pub surface_rad: [f64; MAX_SURFACES],
+}
+
+impl AircraftState {
+    /// Packs the state (layout in the module header).
+    pub fn to_vector(&self) -> StateVector {
+        let mut x = StateVector::zeros();
+        x.fixed_rows_mut::<{ rigid_body::STATE_LEN }>(0)
+            .copy_from(&self.body.to_vector());
+        for i in 0..MAX_ROTORS {
+            x[SPEED_OFFSET + i] = self.rotor_speed_revps[i];
+            x[TILT_OFFSET + i] = self.tilt_rad[i];
+        }
+        for i in 0..MAX_SURFACES {
+            x[SURFACE_OFFSET + i] = self.surface_rad[i];
+        }
+        x
+    }
+
+    /// Unpacks a state packed by [`Self::to_vector`].
+    pub fn from_vector(x: &StateVector) -> Self {
+        let mut s = Self {
+            body: RigidBodyState::from_vector(
+                &x.fixed_rows::<{ rigid_body::STATE_LEN }>(0).into_owned(),
+            ),
+            ..Default::default()
+        };
+        for i in 0..MAX_ROTORS {
+            s.rotor_speed_revps[i] = x[SPEED_OFFSET + i];
+            s.tilt_rad[i] = x[TILT_OFFSET + i];
+        }
+        for i in 0..MAX_SURFACES {
+            s.surface_rad[i] = x[SURFACE_OFFSET + i];
+        }
+        s
+    }
+}
+
+/// Tilt acceleration of a first-order, rate-limited actuator with a held command:
+/// `-δ̇/τ` while the first-order law is in force, 0 when rate-limited, stuck or ideal.
+fn tilt_acceleration(a: &Actuator, rate: f64) -> f64 {
+    let p = &a.params;
+    let nominal = matches!(
+        a.mode,
+        ActuatorMode::Nominal | ActuatorMode::Floating { .. }
+    );
+    if nominal && p.time_constant_s > 0.0 && rate.abs() < p.rate_limit_per_s * (1.0 - 1e-9) {
+        -rate / p.time_constant_s
+    } else {
+        0.0
+    }
+}
+
+impl TiltRotor {
+    /// Number of control surfaces.
+    pub fn surface_count(&self) -> usize {
+        self.aero.surfaces.len().min(MAX_SURFACES)
+    }
+
+    /// Number of rotors (clamped to the compiled maximum).
+    pub fn rotors_used(&self) -> usize {
+        self.rotor_count.min(MAX_ROTORS)
+    }
+
+    /// The rotor motions and poses at a state (with tilt rates from the commands).
+    fn rotor_kinematics(
+        &self,
+        s: &AircraftState,
+        cmd: &Commands,
+        faults: &Faults,
+    ) -> (
+        [RotorMotion; MAX_ROTORS],
+        [RotorPose; MAX_ROTORS],
+        [f64; MAX_ROTORS],
+    ) {
+        let mut motions = [RotorMotion::default(); MAX_ROTORS];
+        let mut n_dot = [0.0; MAX_ROTORS];
+        let zero_pose = self.rotors[0].body.pose(&RotorMotion::default());
+        let mut poses = [zero_pose; MAX_ROTORS];
+        for i in 0..self.rotors_used() {
+            let u = &self.rotors[i];
+            let act = Actuator {
+                params: u.tilt,
+                mode: faults.tilt[i],
+            };
+            let tilt_rate = act.derivative(s.tilt_rad[i], cmd.tilt_rad[i]);
+            let n = s.rotor_speed_revps[i].max(0.0);
+            n_dot[i] = u
+                .motor
+                .derivative_revps2(n, cmd.rotor_speed_revps[i], faults.motor[i]);
+            let sign = u.propeller.spin.sign();
+            motions[i] = RotorMotion {
+                tilt_rad: s.tilt_rad[i],
+                tilt_rate_radps: tilt_rate,
+                tilt_accel_radps2: tilt_acceleration(&act, tilt_rate),
+                spin_radps: sign * 2.0 * PI * n,
+                spin_accel_radps2: sign * 2.0 * PI * n_dot[i],
+            };
+            poses[i] = u.body.pose(&motions[i]);
+        }
+        (motions, poses, n_dot)
+    }
+
+    /// The state derivative and every intermediate output, for state `x`, commands,
+    /// faults and the wind (NED, m/s) at the aircraft.
+    pub fn derivative(
+        &self,
+        env: &Environment,
+        x: &StateVector,
+        cmd: &Commands,
+        faults: &Faults,
+        wind_ned_mps: &Vector3<f64>,
+    ) -> (StateVector, Outputs) {
+        let s = AircraftState::from_vector(x);
+        let nr = self.rotors_used();
+        let ns = self.surface_count();
+        let fc = FlightCondition::evaluate(env, &s.body, wind_ned_mps);
+        let (motions, poses, n_dot) = self.rotor_kinematics(&s, cmd, faults);
+        let bodies: [RotorBody; MAX_ROTORS] = core::array::from_fn(|i| self.rotors[i].body);
+        let coupled = couple(
+            &self.airframe,
+            &bodies[..nr],
+            &motions[..nr],
+            &poses[..nr],
+            &s.body.omega_b_radps,
+        );
+
+        // Airframe aerodynamics.
+        let air = AirData::new(fc.v_air_b_mps, fc.air.density_kgpm3);
+        let aero =
+            aerodynamics::loads(&self.aero, &air, &fc.omega_eb_b_radps, &s.surface_rad[..ns]);
+
+        // Propellers.
+        let mut rotor = [RotorLoads::default(); MAX_ROTORS];
+        let mut rotor_b = [Loads::default(); MAX_ROTORS];
+        let mut props = Loads::default();
+        let w_air = fc.omega_eb_b_radps;
+        for i in 0..nr {
+            let ps = &poses[i];
+            let v_hub_b = fc.v_air_b_mps + w_air.cross(&ps.hub_b_m) + ps.hub_rate_b_mps;
+            let v_hub_r = ps.c_br.transpose() * v_hub_b;
+            let l = self.rotors[i].propeller.loads(
+                &RotorInflow::from_hub_velocity(v_hub_r),
+                s.rotor_speed_revps[i],
+                fc.air.density_kgpm3,
+                fc.air.speed_of_sound_mps,
+            );
+            let f_b = ps.c_br * l.force_r_n;
+            let m_b = ps.c_br * l.moment_r_nm + ps.hub_b_m.cross(&f_b);
+            rotor[i] = l;
+            rotor_b[i] = Loads {
+                force_b_n: f_b,
+                moment_b_nm: m_b,
+            };
+            props += rotor_b[i];
+        }
+
+        // Landing gear on flat ground at the environment's ground altitude.
+        let c_nb = fc.q_nb.to_dcm();
+        let gear = self.gear.evaluate(
+            &GearBodyState {
+                pos_ned_m: Vector3::new(0.0, 0.0, -fc.geodetic.altitude_m),
+                c_nb,
+                v_ned_mps: fc.v_ned_mps,
+                omega_b_radps: fc.omega_eb_b_radps,
+            },
+            -env.ground_altitude_m,
+            &cmd.gear,
+        );
+        let gear_loads = Loads {
+            force_b_n: gear.force_b_n,
+            moment_b_nm: gear.moment_b_nm,
+        };
+        let aero_loads = Loads {
+            force_b_n: aero.force_b_n,
+            moment_b_nm: aero.moment_b_nm,
+        };
+        let external = aero_loads + props + gear_loads;
+        let total = external + coupled.internal_loads;
+        let g_e = s.body.q_eb.rotate(&fc.gravitation_b_mps2);
+        let d = rigid_body::derivative(
+            &s.body,
+            &coupled.mass,
+            &total,
+            &g_e,
+            &env.earth.omega_ie_e(),
+        );
+
+        // Derivative vector.
+        let mut dx = StateVector::zeros();
+        dx.fixed_rows_mut::<{ rigid_body::STATE_LEN }>(0)
+            .copy_from(&d.to_vector());
+        let mut tilt_rate = [0.0; MAX_ROTORS];
+        for i in 0..nr {
+            // A rotor cannot spin backwards under its speed controller.
+            dx[SPEED_OFFSET + i] = if s.rotor_speed_revps[i] <= 0.0 && n_dot[i] < 0.0 {
+                0.0
+            } else {
+                n_dot[i]
+            };
+            tilt_rate[i] = motions[i].tilt_rate_radps;
+            dx[TILT_OFFSET + i] = tilt_rate[i];
+        }
+        for j in 0..ns {
+            let act = Actuator {
+                params: self.surface_actuators[j],
+                mode: faults.surface[j],
+            };
+            dx[SURFACE_OFFSET + j] = act.derivative(s.surface_rad[j], cmd.surface_rad[j]);
+        }
+
+        let m = coupled.mass.mass_kg;
+        let weight = m * fc.gravitation_b_mps2.norm();
+        let up_b = -fc.gravitation_b_mps2 / fc.gravitation_b_mps2.norm().max(f64::MIN_POSITIVE);
+        let (lf, af, pf) = if weight > 0.0 {
+            (
+                external.force_b_n / weight,
+                aero.force_b_n.dot(&up_b) / weight,
+                props.force_b_n.dot(&up_b) / weight,
+            )
+        } else {
+            (Vector3::zeros(), 0.0, 0.0)
+        };
+        let out = Outputs {
+            flight: fc,
+            mass: coupled.mass,
+            aero,
+            rotor,
+            rotor_loads_b: rotor_b,
+            gear,
+            internal: coupled.internal_loads,
+            gravity_b_n: fc.gravitation_b_mps2 * m,
+            external,
+            load_factor_b: lf,
+            airframe_load_factor: af,
+            propeller_load_factor: pf,
+            tilt_rate_radps: tilt_rate,
+        };
+        (dx, out)
+    }
+}
