@@ -1,0 +1,25 @@
+"""Type stubs of the ``tiltsim`` package: the API of ``tiltsim._tiltsim``, re-exported."""
+
+from ._tiltsim import CheckcaseResult as CheckcaseResult
+from ._tiltsim import ConfigError as ConfigError
+from ._tiltsim import DataError as DataError
+from ._tiltsim import FileError as FileError
+from ._tiltsim import RunError as RunError
+from ._tiltsim import TiltsimError as TiltsimError
+from ._tiltsim import __version__ as __version__
+from ._tiltsim import atmosphere as atmosphere
+from ._tiltsim import checkcase_files as checkcase_files
+from ._tiltsim import run_checkcase as run_checkcase
+
+__all__ = [
+    "CheckcaseResult",
+    "ConfigError",
+    "DataError",
+    "FileError",
+    "RunError",
+    "TiltsimError",
+    "__version__",
+    "atmosphere",
+    "checkcase_files",
+    "run_checkcase",
+]
