@@ -27,5 +27,6 @@ pub mod quaternion;
 pub mod rigid_body;
 pub mod rotor_coupling;
 pub mod tiltrotor;
+pub mod trim;
 
 pub use nalgebra::{Matrix3, Vector3};
