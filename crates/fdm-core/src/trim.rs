@@ -308,10 +308,12 @@ impl Problem {
         s.body.v_b_mps = q_nb.inverse_rotate(&v_n);
         let omega_eb = q_nb.inverse_rotate(&Vector3::new(0.0, 0.0, c.turn_rate_radps));
         s.body.omega_b_radps = omega_eb + s.body.q_eb.inverse_rotate(&env.earth.omega_ie_e());
-        let mut cmd = Commands::default();
-        cmd.rotor_speed_revps = s.rotor_speed_revps;
-        cmd.tilt_rad = s.tilt_rad;
-        cmd.surface_rad = s.surface_rad;
+        let cmd = Commands {
+            rotor_speed_revps: s.rotor_speed_revps,
+            tilt_rad: s.tilt_rad,
+            surface_rad: s.surface_rad,
+            ..Default::default()
+        };
         (s, cmd)
     }
 
@@ -648,8 +650,8 @@ fn mask_range(mask: u16, n: usize, f: impl Fn(usize) -> (f64, f64)) -> (f64, f64
 /// The pseudo-inverse step `−J⁺ S` over the free columns.
 fn newton_step(j: &Jac, s: &Res, free: &[bool; MAX_UNKNOWNS], k: usize, m: usize) -> Vars {
     let mut jf = *j;
-    for i in 0..MAX_UNKNOWNS {
-        if i >= k || !free[i] {
+    for (i, f) in free.iter().enumerate() {
+        if i >= k || !f {
             jf.column_mut(i).fill(0.0);
         }
     }
@@ -688,8 +690,8 @@ fn newton_step(j: &Jac, s: &Res, free: &[bool; MAX_UNKNOWNS], k: usize, m: usize
 fn project_null(j: &Jac, g: &Vars, free: &[bool; MAX_UNKNOWNS], k: usize, m: usize) -> Vars {
     let mut jf = *j;
     let mut gf = *g;
-    for i in 0..MAX_UNKNOWNS {
-        if i >= k || !free[i] {
+    for (i, f) in free.iter().enumerate() {
+        if i >= k || !f {
             jf.column_mut(i).fill(0.0);
             gf[i] = 0.0;
         }
