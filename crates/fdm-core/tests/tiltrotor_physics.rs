@@ -174,11 +174,11 @@ fn mirror_image_inputs_give_mirror_image_loads() {
     m.body.v_b_mps = Vector3::new(v.x, -v.y, v.z);
     m.body.omega_b_radps = Vector3::new(-w.x, w.y, -w.z);
     let mut mc = c;
-    for i in 0..4 {
-        m.rotor_speed_revps[ROTOR_MIRROR[i]] = s.rotor_speed_revps[i];
-        m.tilt_rad[ROTOR_MIRROR[i]] = s.tilt_rad[i];
-        mc.rotor_speed_revps[ROTOR_MIRROR[i]] = c.rotor_speed_revps[i];
-        mc.tilt_rad[ROTOR_MIRROR[i]] = c.tilt_rad[i];
+    for (i, &j) in ROTOR_MIRROR.iter().enumerate() {
+        m.rotor_speed_revps[j] = s.rotor_speed_revps[i];
+        m.tilt_rad[j] = s.tilt_rad[i];
+        mc.rotor_speed_revps[j] = c.rotor_speed_revps[i];
+        mc.tilt_rad[j] = c.tilt_rad[i];
     }
     m.surface_rad[0] = s.surface_rad[1];
     m.surface_rad[1] = s.surface_rad[0];
