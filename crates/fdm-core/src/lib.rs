@@ -21,6 +21,7 @@ pub mod earth;
 pub mod flight_condition;
 pub mod integrator;
 pub mod landing_gear;
+pub mod linearize;
 pub mod motor;
 pub mod propeller;
 pub mod quaternion;
