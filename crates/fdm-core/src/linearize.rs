@@ -71,15 +71,18 @@ pub struct Linearization {
     pub x_dot: LinState,
 }
 
-/// Frames fixed at the point: `C_en` and the point's Earth-frame position.
-struct Frame {
+/// The linear coordinates about a point: the local NED frame `C_en` and the point's
+/// Earth-frame position, which the Euler angles and displacements are measured in.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Frame {
     c_en: Matrix3<f64>,
     q_en: Quaternion,
     pos0_e: Vector3<f64>,
 }
 
 impl Frame {
-    fn at(env: &Environment, s: &AircraftState) -> Self {
+    /// The coordinates about the state `s`.
+    pub fn at(env: &Environment, s: &AircraftState) -> Self {
         let g = env.earth.geodetic(&s.body.pos_e_m);
         let c_en = match env.earth {
             EarthModel::Flat(_) => Matrix3::identity(),
@@ -93,7 +96,7 @@ impl Frame {
     }
 
     /// Linear coordinates of a full state.
-    fn to_lin(&self, s: &AircraftState) -> LinState {
+    pub fn to_lin(&self, s: &AircraftState) -> LinState {
         let mut x = LinState::zeros();
         let q_nb = self.q_en.conjugate().mul(&s.body.q_eb);
         let e = q_nb.to_euler();
@@ -126,7 +129,7 @@ impl Frame {
     }
 
     /// The full state of linear coordinates.
-    fn from_lin(&self, x: &LinState) -> AircraftState {
+    pub fn from_lin(&self, x: &LinState) -> AircraftState {
         let mut s = AircraftState::default();
         s.body.v_b_mps = Vector3::new(x[0], x[1], x[2]);
         s.body.omega_b_radps = Vector3::new(x[3], x[4], x[5]);
@@ -148,7 +151,8 @@ impl Frame {
     }
 }
 
-fn commands_of(u: &LinInput, base: &Commands) -> Commands {
+/// The commands of a linear input vector (gear inputs from `base`).
+pub fn commands_of(u: &LinInput, base: &Commands) -> Commands {
     let mut c = *base;
     for i in 0..MAX_ROTORS {
         c.rotor_speed_revps[i] = u[i];
@@ -160,7 +164,8 @@ fn commands_of(u: &LinInput, base: &Commands) -> Commands {
     c
 }
 
-fn input_of(c: &Commands) -> LinInput {
+/// The linear input vector of commands.
+pub fn input_of(c: &Commands) -> LinInput {
     let mut u = LinInput::zeros();
     for i in 0..MAX_ROTORS {
         u[i] = c.rotor_speed_revps[i];

@@ -10,6 +10,7 @@ pub mod checkcase;
 pub mod checkcase_report;
 pub mod config_file;
 pub mod error;
+pub mod linear_model;
 pub mod output;
 pub mod reference;
 pub mod trajectory;
