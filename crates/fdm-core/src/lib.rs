@@ -19,6 +19,7 @@ pub mod atmosphere;
 pub mod coefficient_body;
 pub mod earth;
 pub mod flight_condition;
+pub mod hover;
 pub mod integrator;
 pub mod landing_gear;
 pub mod motor;
