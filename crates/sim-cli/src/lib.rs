@@ -6,6 +6,8 @@
 //! and outputs are written atomically ([`output`]).
 #![deny(missing_docs)]
 
+pub mod aircraft_file;
+pub mod aircraft_report;
 pub mod checkcase;
 pub mod checkcase_report;
 pub mod config_file;

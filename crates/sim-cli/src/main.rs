@@ -1,6 +1,7 @@
 //! The `tiltsim` command. With no arguments it runs the built-in default job: every NESC
 //! 6-DOF check-case in `assets/checkcases`, printing the comparison with the reference
-//! tools and writing the trajectories to `out/checkcases/`.
+//! tools and writing the trajectories to `out/checkcases/`. `tiltsim aircraft <file>`
+//! checks an aircraft definition and prints its derived properties.
 use clap::{Parser, Subcommand};
 use sim_cli::checkcase_report::{comparison_table, default_cases, run_case};
 use std::path::PathBuf;
@@ -30,6 +31,29 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Check an aircraft file and print its derived properties (mass, CG, inertia, hover
+    /// thrusts and speeds, thrust-to-weight ratio, stall and maximum level speed).
+    Aircraft {
+        /// Aircraft definition files (TOML, see assets/aircraft).
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+    },
+}
+
+fn aircraft(files: Vec<PathBuf>) -> Result<bool, sim_cli::Error> {
+    // Check every file before printing anything.
+    let loaded = files
+        .iter()
+        .map(|f| sim_cli::aircraft_file::Aircraft::load(f))
+        .collect::<Result<Vec<_>, _>>()?;
+    for (k, a) in loaded.iter().enumerate() {
+        if k > 0 {
+            println!();
+        }
+        let r = sim_cli::aircraft_report::analyse(a);
+        print!("{}", sim_cli::aircraft_report::format_report(a, &r));
+    }
+    Ok(true)
 }
 
 fn checkcases(files: Vec<PathBuf>, out: PathBuf, quiet: bool) -> Result<bool, sim_cli::Error> {
@@ -77,6 +101,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         None => checkcases(Vec::new(), PathBuf::from("out/checkcases"), false),
         Some(Command::Checkcase { files, out, quiet }) => checkcases(files, out, quiet),
+        Some(Command::Aircraft { files }) => aircraft(files),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,
