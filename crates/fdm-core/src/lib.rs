@@ -24,8 +24,10 @@ pub mod landing_gear;
 pub mod motor;
 pub mod propeller;
 pub mod quaternion;
+pub mod random;
 pub mod rigid_body;
 pub mod rotor_coupling;
 pub mod tiltrotor;
+pub mod wind;
 
 pub use nalgebra::{Matrix3, Vector3};
