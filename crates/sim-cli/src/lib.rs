@@ -12,6 +12,7 @@ pub mod config_file;
 pub mod error;
 pub mod output;
 pub mod reference;
+pub mod sensors;
 pub mod trajectory;
 pub mod units;
 pub mod vehicle_file;
