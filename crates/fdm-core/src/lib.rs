@@ -26,9 +26,11 @@ pub mod linearize;
 pub mod motor;
 pub mod propeller;
 pub mod quaternion;
+pub mod random;
 pub mod rigid_body;
 pub mod rotor_coupling;
 pub mod tiltrotor;
 pub mod trim;
+pub mod wind;
 
 pub use nalgebra::{Matrix3, Vector3};

@@ -15,6 +15,7 @@ pub mod error;
 pub mod linear_model;
 pub mod output;
 pub mod reference;
+pub mod sensors;
 pub mod trajectory;
 pub mod units;
 pub mod vehicle_file;
