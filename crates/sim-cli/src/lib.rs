@@ -3,7 +3,7 @@
 //!
 //! Data flows one way: files are read and validated ([`config_file`], [`vehicle_file`],
 //! [`checkcase`]) into `fdm-core` values, the run produces a [`trajectory::Trajectory`],
-//! and outputs are written atomically ([`output`]).
+//! and outputs are written atomically ([`output`]); [`plot`] draws it as SVG and PNG figures.
 #![deny(missing_docs)]
 
 pub mod checkcase;
@@ -11,6 +11,7 @@ pub mod checkcase_report;
 pub mod config_file;
 pub mod error;
 pub mod output;
+pub mod plot;
 pub mod reference;
 pub mod trajectory;
 pub mod units;
