@@ -3,7 +3,7 @@
 //!
 //! Data flows one way: files are read and validated ([`config_file`], [`vehicle_file`],
 //! [`checkcase`]) into `fdm-core` values, the run produces a [`trajectory::Trajectory`],
-//! and outputs are written atomically ([`output`]).
+//! and outputs are written atomically ([`output`]); [`plot`] draws it as SVG and PNG figures.
 #![deny(missing_docs)]
 
 pub mod aircraft_file;
@@ -14,6 +14,7 @@ pub mod config_file;
 pub mod error;
 pub mod linear_model;
 pub mod output;
+pub mod plot;
 pub mod reference;
 pub mod sensors;
 pub mod trajectory;
