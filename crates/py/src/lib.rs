@@ -63,7 +63,7 @@ fn to_py_err(e: Error) -> PyErr {
     match e {
         Error::Config { .. } => ConfigError::new_err(message),
         Error::Data { .. } => DataError::new_err(message),
-        Error::Io { .. } => FileError::new_err(message),
+        Error::Io { .. } | Error::Log { .. } => FileError::new_err(message),
         Error::Run(_) => RunError::new_err(message),
     }
 }

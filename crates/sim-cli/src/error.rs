@@ -40,6 +40,14 @@ pub enum Error {
     /// A run could not be completed (divergence, integrator failure).
     #[error("{0}")]
     Run(String),
+    /// An MCAP run log could not be written, or a file is not an MCAP log.
+    #[error("{}: MCAP log: {reason}", path.display())]
+    Log {
+        /// The log file.
+        path: PathBuf,
+        /// What is wrong.
+        reason: String,
+    },
 }
 
 impl Error {
@@ -60,11 +68,19 @@ impl Error {
         }
     }
 
+    /// An MCAP log error on `path`.
+    pub fn log(path: &Path, reason: impl Into<String>) -> Self {
+        Self::Log {
+            path: path.to_path_buf(),
+            reason: reason.into(),
+        }
+    }
+
     /// The process exit code for this error: 2 for bad input, 1 for everything else.
     pub fn exit_code(&self) -> i32 {
         match self {
             Self::Config { .. } | Self::Data { .. } => 2,
-            Self::Io { .. } | Self::Run(_) => 1,
+            Self::Io { .. } | Self::Run(_) | Self::Log { .. } => 1,
         }
     }
 }

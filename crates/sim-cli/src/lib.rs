@@ -3,14 +3,17 @@
 //!
 //! Data flows one way: files are read and validated ([`config_file`], [`vehicle_file`],
 //! [`checkcase`]) into `fdm-core` values, the run produces a [`trajectory::Trajectory`],
-//! and outputs are written atomically ([`output`]).
+//! and outputs are written atomically ([`output`]). Runs are logged to MCAP
+//! ([`log_mcap`]) and read back as columns ([`read_mcap`]).
 #![deny(missing_docs)]
 
 pub mod checkcase;
 pub mod checkcase_report;
 pub mod config_file;
 pub mod error;
+pub mod log_mcap;
 pub mod output;
+pub mod read_mcap;
 pub mod reference;
 pub mod trajectory;
 pub mod units;

@@ -1,0 +1,148 @@
+"""A tiltsim MCAP run log opened with the official MCAP reader (PyPI ``mcap``).
+
+Skipped unless the environment variable ``TILTSIM_MCAP_SAMPLE`` names a log, e.g. the
+synthetic one::
+
+    cargo run -p sim-cli --example mcap_sample -- /tmp/sample.mcap
+    TILTSIM_MCAP_SAMPLE=/tmp/sample.mcap pytest crates/py/tests/test_mcap_official_reader.py
+
+(``cargo test -p sim-cli --test mcap_log`` also runs this file against a fresh sample when
+``python3`` has ``mcap`` and ``pytest``.) Checks the channels, schema names and encodings,
+message counts against the summary's statistics, the metadata records and a few values;
+for the synthetic log (metadata ``run.generator == "synthetic"``) the values are checked
+against the formulas of ``sim_cli::log_mcap::synthetic_state``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from pathlib import Path
+from typing import Any, Dict, Iterator, List, Tuple
+
+import pytest
+
+SAMPLE = os.environ.get("TILTSIM_MCAP_SAMPLE", "")
+
+pytestmark = pytest.mark.skipif(
+    not SAMPLE, reason="TILTSIM_MCAP_SAMPLE does not name a tiltsim MCAP log"
+)
+
+SCHEMAS = {
+    "/state": "tiltsim.State",
+    "/forces": "tiltsim.Forces",
+    "/actuators": "tiltsim.Actuators",
+    "/sensors": "tiltsim.Sensors",
+    "/controller": "tiltsim.Controller",
+    "/pilot": "tiltsim.Pilot",
+    "/events": "tiltsim.Event",
+    "/tf": "foxglove.FrameTransform",
+    "/pose": "foxglove.PoseInFrame",
+}
+
+Decoded = Tuple[str, int, Dict[str, Any]]
+
+
+@pytest.fixture(scope="module")
+def sample() -> Path:
+    path = Path(SAMPLE)
+    assert path.is_file(), f"TILTSIM_MCAP_SAMPLE={SAMPLE}: no such file"
+    return path
+
+
+def _reader(f: Any) -> Any:
+    from mcap.reader import make_reader  # the official reader; required when SAMPLE is set
+
+    return make_reader(f)
+
+
+@pytest.fixture(scope="module")
+def summary(sample: Path) -> Any:
+    with sample.open("rb") as f:
+        s = _reader(f).get_summary()
+    assert s is not None, "the log has no summary: its writer did not finish it"
+    return s
+
+
+@pytest.fixture(scope="module")
+def messages(sample: Path) -> List[Decoded]:
+    def decoded() -> Iterator[Decoded]:
+        with sample.open("rb") as f:
+            for _schema, channel, message in _reader(f).iter_messages():
+                yield channel.topic, message.log_time, json.loads(message.data)
+
+    return list(decoded())
+
+
+@pytest.fixture(scope="module")
+def metadata(sample: Path) -> Dict[str, Dict[str, str]]:
+    with sample.open("rb") as f:
+        return {m.name: dict(m.metadata) for m in _reader(f).iter_metadata()}
+
+
+def test_channels_and_schemas(summary: Any) -> None:
+    topics = {ch.topic: ch for ch in summary.channels.values()}
+    for topic, name in SCHEMAS.items():
+        assert topic in topics, f"no channel {topic}"
+        schema = summary.schemas[topics[topic].schema_id]
+        assert schema.name == name
+    for ch in topics.values():
+        schema = summary.schemas[ch.schema_id]
+        assert schema.encoding == "jsonschema", ch.topic
+        assert ch.message_encoding == "json", ch.topic
+        body = json.loads(schema.data)
+        assert body["type"] == "object" and "properties" in body, ch.topic
+    state = json.loads(summary.schemas[topics["/state"].schema_id].data)
+    assert {"time_s", "pos_ned_m", "q_nb", "rotor_speed_revps"} <= set(state["properties"])
+
+
+def test_counts_match_the_statistics(summary: Any, messages: List[Decoded]) -> None:
+    counted: Dict[str, int] = {}
+    for topic, _t, _m in messages:
+        counted[topic] = counted.get(topic, 0) + 1
+    stats = summary.statistics
+    assert stats.message_count == len(messages)
+    for cid, ch in summary.channels.items():
+        assert stats.channel_message_counts.get(cid, 0) == counted.get(ch.topic, 0), ch.topic
+    # /tf and /pose come with every /state message.
+    assert counted["/state"] > 0
+    assert counted["/tf"] == counted["/pose"] == counted["/state"]
+
+
+def test_metadata(metadata: Dict[str, Dict[str, str]]) -> None:
+    assert {"tiltsim", "scenario", "aircraft", "run"} <= set(metadata)
+    assert metadata["tiltsim"]["log_format"] == "1"
+    assert metadata["tiltsim"]["version"]
+    assert {"path", "text"} <= set(metadata["scenario"])
+    assert {"path", "text"} <= set(metadata["aircraft"])
+
+
+def test_values(messages: List[Decoded], metadata: Dict[str, Dict[str, str]]) -> None:
+    states = [(t, m) for topic, t, m in messages if topic == "/state"]
+    tfs = {t: m for topic, t, m in messages if topic == "/tf"}
+    synthetic = metadata.get("run", {}).get("generator") == "synthetic"
+    for log_time, m in states[:: max(1, len(states) // 50)]:
+        assert m["time_s"] == pytest.approx(log_time * 1e-9, abs=1e-9)
+        assert math.fsum(q * q for q in m["q_nb"]) == pytest.approx(1.0, abs=1e-9)
+        tf = tfs[log_time]
+        assert (tf["parent_frame_id"], tf["child_frame_id"]) == ("world", "base_link")
+        assert tf["timestamp"]["sec"] * 10**9 + tf["timestamp"]["nsec"] == log_time
+        n, e, d = m["pos_ned_m"]
+        tr = tf["translation"]
+        assert (tr["x"], tr["y"], tr["z"]) == pytest.approx((e, n, -d))
+        w, x, y, z = m["q_nb"]
+        s = math.sqrt(0.5)
+        rot = tf["rotation"]
+        expected = (s * (x + y), s * (x - y), s * (w - z), s * (w + z))
+        assert (rot["x"], rot["y"], rot["z"], rot["w"]) == pytest.approx(expected)
+        if synthetic:
+            t = m["time_s"]
+            assert m["pos_ned_m"] == pytest.approx(
+                [10 * math.sin(t), 5 * math.cos(t), -100 - t], abs=1e-12
+            )
+            assert m["rotor_speed_revps"][3] == pytest.approx(53 + math.sin(t), abs=1e-12)
+            assert m["yaw_rad"] == pytest.approx(0.5 * math.sin(0.5 * t), abs=1e-12)
+    if synthetic:
+        kinds = [m["kind"] for topic, _t, m in messages if topic == "/events"]
+        assert kinds == ["info", "criterion"]
