@@ -4,6 +4,8 @@
 //! Data flows one way: files are read and validated ([`config_file`], [`vehicle_file`],
 //! [`checkcase`]) into `fdm-core` values, the run produces a [`trajectory::Trajectory`],
 //! and outputs are written atomically ([`output`]); [`plot`] draws it as SVG and PNG figures.
+//! and outputs are written atomically ([`output`]). Runs are logged to MCAP
+//! ([`log_mcap`]) and read back as columns ([`read_mcap`]).
 #![deny(missing_docs)]
 
 pub mod aircraft_file;
@@ -13,8 +15,10 @@ pub mod checkcase_report;
 pub mod config_file;
 pub mod error;
 pub mod linear_model;
+pub mod log_mcap;
 pub mod output;
 pub mod plot;
+pub mod read_mcap;
 pub mod reference;
 pub mod sensors;
 pub mod trajectory;
