@@ -523,7 +523,8 @@ impl Propeller {
         let d = self.diameter();
         let v_axial = -v_air.x;
         let v_edge_r = Vector3::new(0.0, v_air.y, v_air.z);
-        let v_edge = hypot(v_air.y, v_air.z);
+        // Components are clamped to ±MAX_INFLOW_MPS, so the plain root cannot overflow.
+        let v_edge = sqrt(v_air.y * v_air.y + v_air.z * v_air.z);
 
         let (thrust, torque) = self.thrust_torque(n, v_axial, rho, d);
         let thrust = finite_or_zero(thrust);

@@ -29,7 +29,7 @@
 //! With no external load the total linear momentum `m v_O + ω × (m c) + Σ m_i ṗ_i` and the
 //! total angular momentum are conserved exactly by these equations; the tests check it.
 use crate::rigid_body::{Loads, MassProperties};
-use libm::{cos, sin};
+use libm::sincos;
 use nalgebra::{Matrix3, Vector3};
 
 /// The fixed geometry and inertia of one tilting rotor assembly.
@@ -65,11 +65,29 @@ pub struct RotorMotion {
     pub spin_accel_radps2: f64,
 }
 
-/// Rotation by `angle` about the unit axis `a` (Rodrigues).
+/// Rotation by `angle` about the unit axis `a` (Rodrigues):
+/// `R = cos θ 1 + sin θ [a×] + (1 − cos θ) a aᵀ`.
 pub fn axis_rotation(a: &Vector3<f64>, angle_rad: f64) -> Matrix3<f64> {
-    let (s, c) = (sin(angle_rad), cos(angle_rad));
-    let k = a.cross_matrix();
-    Matrix3::identity() + k * s + k * k * (1.0 - c)
+    let (s, c) = sincos(angle_rad);
+    Matrix3::identity() * c + a.cross_matrix() * s + (a * a.transpose()) * (1.0 - c)
+}
+
+/// `C J Cᵀ`, with the shortcut `J_t 1 + (J_s − J_t) x xᵀ` (x: first column of C) for an
+/// inertia that is axisymmetric about the rotor's x axis.
+fn rotate_inertia(c: &Matrix3<f64>, j: &Matrix3<f64>) -> Matrix3<f64> {
+    let axisymmetric = j[(0, 1)] == 0.0
+        && j[(0, 2)] == 0.0
+        && j[(1, 2)] == 0.0
+        && j[(1, 0)] == 0.0
+        && j[(2, 0)] == 0.0
+        && j[(2, 1)] == 0.0
+        && j[(1, 1)] == j[(2, 2)];
+    if axisymmetric {
+        let x = c.column(0);
+        Matrix3::identity() * j[(1, 1)] + (x * x.transpose()) * (j[(0, 0)] - j[(1, 1)])
+    } else {
+        c * j * c.transpose()
+    }
 }
 
 /// One rotor's geometry at its current tilt.
@@ -89,17 +107,28 @@ pub struct RotorPose {
 
 impl RotorBody {
     /// The pose at a given motion.
+    #[inline]
     pub fn pose(&self, m: &RotorMotion) -> RotorPose {
-        let c_br = axis_rotation(&self.tilt_axis_b, m.tilt_rad) * self.c_br0;
+        let r = axis_rotation(&self.tilt_axis_b, m.tilt_rad);
+        let c_br = if self.c_br0 == Matrix3::identity() {
+            r
+        } else {
+            r * self.c_br0
+        };
         let l = c_br * self.pylon_r_m;
-        let wt = self.tilt_axis_b * m.tilt_rate_radps;
-        let at = self.tilt_axis_b * m.tilt_accel_radps2;
+        let (rate, accel) = if m.tilt_rate_radps == 0.0 && m.tilt_accel_radps2 == 0.0 {
+            (Vector3::zeros(), Vector3::zeros())
+        } else {
+            let wt = self.tilt_axis_b * m.tilt_rate_radps;
+            let at = self.tilt_axis_b * m.tilt_accel_radps2;
+            (wt.cross(&l), at.cross(&l) + wt.cross(&wt.cross(&l)))
+        };
         RotorPose {
             c_br,
             hub_b_m: self.pivot_b_m + l,
-            hub_rate_b_mps: wt.cross(&l),
-            hub_accel_b_mps2: at.cross(&l) + wt.cross(&wt.cross(&l)),
-            inertia_b_kgm2: c_br * self.inertia_r_kgm2 * c_br.transpose(),
+            hub_rate_b_mps: rate,
+            hub_accel_b_mps2: accel,
+            inertia_b_kgm2: rotate_inertia(&c_br, &self.inertia_r_kgm2),
         }
     }
 }
@@ -128,17 +157,68 @@ pub fn couple(
     poses: &[RotorPose],
     omega_b_radps: &Vector3<f64>,
 ) -> CoupledBody {
-    let w = *omega_b_radps;
-    let mut m = airframe.mass_kg;
-    let mut mc = airframe.cg_b_m * airframe.mass_kg;
-    // Inertia about the reference point O.
-    let mut i_o = airframe.inertia_ref_b();
-    let mut i_o_dot = Matrix3::zeros();
-    let mut f_int = Vector3::zeros();
-    let mut h = Vector3::zeros();
-    let mut h_dot = Vector3::zeros();
-    let mut p_int = Vector3::zeros();
-    for ((rb, mo), ps) in rotors.iter().zip(motions).zip(poses) {
+    couple_each(
+        airframe,
+        rotors
+            .iter()
+            .zip(motions)
+            .zip(poses)
+            .map(|((r, m), p)| (r, m, p)),
+        omega_b_radps,
+    )
+}
+
+/// [`couple`] over `(body, motion, pose)` triples from any source (no copies of the
+/// rotor parameters).
+#[inline]
+pub fn couple_each<'a>(
+    airframe: &MassProperties,
+    rotors: impl Iterator<Item = (&'a RotorBody, &'a RotorMotion, &'a RotorPose)>,
+    omega_b_radps: &Vector3<f64>,
+) -> CoupledBody {
+    let mut c = Coupler::new(airframe, omega_b_radps);
+    for (rb, mo, ps) in rotors {
+        c.add(rb, mo, ps);
+    }
+    c.finish()
+}
+
+/// The sums behind [`couple`], built one rotor at a time (so a caller can add each rotor
+/// while it evaluates that rotor's other loads).
+#[derive(Clone, Copy, Debug)]
+pub struct Coupler {
+    w: Vector3<f64>,
+    m: f64,
+    mc: Vector3<f64>,
+    i_o: Matrix3<f64>,
+    i_o_dot: Matrix3<f64>,
+    f_int: Vector3<f64>,
+    h: Vector3<f64>,
+    h_dot: Vector3<f64>,
+    p_int: Vector3<f64>,
+}
+
+impl Coupler {
+    /// Starts from the airframe alone, at body rate `omega_b_radps` (inertial).
+    #[inline]
+    pub fn new(airframe: &MassProperties, omega_b_radps: &Vector3<f64>) -> Self {
+        Self {
+            w: *omega_b_radps,
+            m: airframe.mass_kg,
+            mc: airframe.cg_b_m * airframe.mass_kg,
+            i_o: airframe.inertia_ref_b(),
+            i_o_dot: Matrix3::zeros(),
+            f_int: Vector3::zeros(),
+            h: Vector3::zeros(),
+            h_dot: Vector3::zeros(),
+            p_int: Vector3::zeros(),
+        }
+    }
+
+    /// Adds one rotor at its motion; `ps` must be `rb.pose(mo)`.
+    #[inline]
+    pub fn add(&mut self, rb: &RotorBody, mo: &RotorMotion, ps: &RotorPose) {
+        let w = self.w;
         let mi = rb.mass_kg;
         let p = ps.hub_b_m;
         let pd = ps.hub_rate_b_mps;
@@ -147,39 +227,55 @@ pub fn couple(
         let x_r = ps.c_br.column(0).into_owned();
         let wt = rb.tilt_axis_b * mo.tilt_rate_radps;
         let w_rel = wt + x_r * mo.spin_radps;
-        let wtx = wt.cross_matrix();
-        let j_dot = wtx * j - j * wtx;
 
-        m += mi;
-        mc += p * mi;
-        i_o += j + (Matrix3::identity() * p.norm_squared() - p * p.transpose()) * mi;
-        i_o_dot += j_dot
-            + (Matrix3::identity() * (2.0 * p.dot(&pd)) - pd * p.transpose() - p * pd.transpose())
-                * mi;
-        f_int -= (pdd + 2.0 * w.cross(&pd)) * mi;
-        p_int += pd * mi;
-        h += p.cross(&pd) * mi + j * w_rel;
-        let w_rel_dot = rb.tilt_axis_b * mo.tilt_accel_radps2
-            + x_r * mo.spin_accel_radps2
-            + wt.cross(&x_r) * mo.spin_radps;
-        h_dot += p.cross(&pdd) * mi + j_dot * w_rel + j * w_rel_dot;
+        self.m += mi;
+        self.mc += p * mi;
+        self.i_o += j + (Matrix3::identity() * p.norm_squared() - p * p.transpose()) * mi;
+        self.h += j * w_rel;
+        let mut w_rel_dot = x_r * mo.spin_accel_radps2;
+        // Terms of a tilting assembly (all zero while the tilt is still).
+        if mo.tilt_rate_radps != 0.0 || mo.tilt_accel_radps2 != 0.0 {
+            let wtx = wt.cross_matrix();
+            let j_dot = wtx * j - j * wtx;
+            self.i_o_dot += j_dot
+                + (Matrix3::identity() * (2.0 * p.dot(&pd))
+                    - pd * p.transpose()
+                    - p * pd.transpose())
+                    * mi;
+            self.f_int -= (pdd + 2.0 * w.cross(&pd)) * mi;
+            self.p_int += pd * mi;
+            self.h += p.cross(&pd) * mi;
+            w_rel_dot += rb.tilt_axis_b * mo.tilt_accel_radps2 + wt.cross(&x_r) * mo.spin_radps;
+            self.h_dot += p.cross(&pdd) * mi + j_dot * w_rel;
+        }
+        self.h_dot += j * w_rel_dot;
     }
-    let c = if m > 0.0 { mc / m } else { Vector3::zeros() };
-    // Back to inertia about the CG for MassProperties (it adds the parallel axes again).
-    let i_cg = i_o - (Matrix3::identity() * c.norm_squared() - c * c.transpose()) * m;
-    let m_int = -(i_o_dot * w + h_dot + w.cross(&h));
-    CoupledBody {
-        mass: MassProperties {
-            mass_kg: m,
-            cg_b_m: c,
-            inertia_cg_b_kgm2: i_cg,
-        },
-        internal_loads: Loads {
-            force_b_n: f_int,
-            moment_b_nm: m_int,
-        },
-        internal_momentum_b: p_int,
-        internal_angular_momentum_b: h,
+
+    /// The whole-vehicle mass properties and internal loads.
+    #[inline]
+    pub fn finish(self) -> CoupledBody {
+        let m = self.m;
+        let c = if m > 0.0 {
+            self.mc / m
+        } else {
+            Vector3::zeros()
+        };
+        // Back to inertia about the CG for MassProperties (it adds the parallel axes again).
+        let i_cg = self.i_o - (Matrix3::identity() * c.norm_squared() - c * c.transpose()) * m;
+        let m_int = -(self.i_o_dot * self.w + self.h_dot + self.w.cross(&self.h));
+        CoupledBody {
+            mass: MassProperties {
+                mass_kg: m,
+                cg_b_m: c,
+                inertia_cg_b_kgm2: i_cg,
+            },
+            internal_loads: Loads {
+                force_b_n: self.f_int,
+                moment_b_nm: m_int,
+            },
+            internal_momentum_b: self.p_int,
+            internal_angular_momentum_b: self.h,
+        }
     }
 }
 

@@ -26,7 +26,7 @@ use crate::landing_gear::{GearBodyState, GearInputs, GearOutput, LandingGear};
 use crate::motor::{Motor, MotorHealth};
 use crate::propeller::{Propeller, RotorInflow, RotorLoads};
 use crate::rigid_body::{self, Loads, MassProperties, RigidBodyState};
-use crate::rotor_coupling::{couple, RotorBody, RotorMotion, RotorPose};
+use crate::rotor_coupling::{Coupler, RotorBody, RotorMotion};
 use core::f64::consts::PI;
 use nalgebra::{SVector, Vector3};
 
@@ -205,43 +205,36 @@ impl TiltRotor {
         self.rotor_count.min(MAX_ROTORS)
     }
 
-    /// The rotor motions and poses at a state (with tilt rates from the commands).
-    fn rotor_kinematics(
+    /// One rotor's motion at a state (tilt rate from its command) and its ṅ [rev/s²].
+    #[inline(always)]
+    fn rotor_motion(
         &self,
+        i: usize,
         s: &AircraftState,
         cmd: &Commands,
         faults: &Faults,
-    ) -> (
-        [RotorMotion; MAX_ROTORS],
-        [RotorPose; MAX_ROTORS],
-        [f64; MAX_ROTORS],
-    ) {
-        let mut motions = [RotorMotion::default(); MAX_ROTORS];
-        let mut n_dot = [0.0; MAX_ROTORS];
-        let zero_pose = self.rotors[0].body.pose(&RotorMotion::default());
-        let mut poses = [zero_pose; MAX_ROTORS];
-        for i in 0..self.rotors_used() {
-            let u = &self.rotors[i];
-            let act = Actuator {
-                params: u.tilt,
-                mode: faults.tilt[i],
-            };
-            let tilt_rate = act.derivative(s.tilt_rad[i], cmd.tilt_rad[i]);
-            let n = s.rotor_speed_revps[i].max(0.0);
-            n_dot[i] = u
-                .motor
-                .derivative_revps2(n, cmd.rotor_speed_revps[i], faults.motor[i]);
-            let sign = u.propeller.spin.sign();
-            motions[i] = RotorMotion {
+    ) -> (RotorMotion, f64) {
+        let u = &self.rotors[i];
+        let act = Actuator {
+            params: u.tilt,
+            mode: faults.tilt[i],
+        };
+        let tilt_rate = act.derivative(s.tilt_rad[i], cmd.tilt_rad[i]);
+        let n = s.rotor_speed_revps[i].max(0.0);
+        let n_dot = u
+            .motor
+            .derivative_revps2(n, cmd.rotor_speed_revps[i], faults.motor[i]);
+        let sign = u.propeller.spin.sign();
+        (
+            RotorMotion {
                 tilt_rad: s.tilt_rad[i],
                 tilt_rate_radps: tilt_rate,
                 tilt_accel_radps2: tilt_acceleration(&act, tilt_rate),
                 spin_radps: sign * 2.0 * PI * n,
-                spin_accel_radps2: sign * 2.0 * PI * n_dot[i],
-            };
-            poses[i] = u.body.pose(&motions[i]);
-        }
-        (motions, poses, n_dot)
+                spin_accel_radps2: sign * 2.0 * PI * n_dot,
+            },
+            n_dot,
+        )
     }
 
     /// The state derivative and every intermediate output, for state `x`, commands,
@@ -254,35 +247,60 @@ impl TiltRotor {
         faults: &Faults,
         wind_ned_mps: &Vector3<f64>,
     ) -> (StateVector, Outputs) {
+        self.evaluate::<WithOutputs>(env, x, cmd, faults, wind_ned_mps)
+    }
+
+    /// The state derivative alone (what an integrator needs): the same evaluation as
+    /// [`Self::derivative`] without assembling the outputs.
+    pub fn rate(
+        &self,
+        env: &Environment,
+        x: &StateVector,
+        cmd: &Commands,
+        faults: &Faults,
+        wind_ned_mps: &Vector3<f64>,
+    ) -> StateVector {
+        self.evaluate::<NoOutputs>(env, x, cmd, faults, wind_ned_mps)
+            .0
+    }
+
+    /// The evaluation behind [`Self::derivative`] and [`Self::rate`].
+    fn evaluate<K: OutputKind>(
+        &self,
+        env: &Environment,
+        x: &StateVector,
+        cmd: &Commands,
+        faults: &Faults,
+        wind_ned_mps: &Vector3<f64>,
+    ) -> (StateVector, K::Out) {
         let s = AircraftState::from_vector(x);
         let nr = self.rotors_used();
         let ns = self.surface_count();
         let fc = FlightCondition::evaluate(env, &s.body, wind_ned_mps);
-        let (motions, poses, n_dot) = self.rotor_kinematics(&s, cmd, faults);
-        let bodies: [RotorBody; MAX_ROTORS] = core::array::from_fn(|i| self.rotors[i].body);
-        let coupled = couple(
-            &self.airframe,
-            &bodies[..nr],
-            &motions[..nr],
-            &poses[..nr],
-            &s.body.omega_b_radps,
-        );
 
         // Airframe aerodynamics.
         let air = AirData::new(fc.v_air_b_mps, fc.air.density_kgpm3);
         let aero =
             aerodynamics::loads(&self.aero, &air, &fc.omega_eb_b_radps, &s.surface_rad[..ns]);
 
-        // Propellers.
+        // Each rotor: motion, pose, coupling sums, propeller loads.
+        let mut coupler = Coupler::new(&self.airframe, &s.body.omega_b_radps);
         let mut rotor = [RotorLoads::default(); MAX_ROTORS];
         let mut rotor_b = [Loads::default(); MAX_ROTORS];
+        let mut n_dot = [0.0; MAX_ROTORS];
+        let mut tilt_rate = [0.0; MAX_ROTORS];
         let mut props = Loads::default();
         let w_air = fc.omega_eb_b_radps;
         for i in 0..nr {
-            let ps = &poses[i];
+            let unit = &self.rotors[i];
+            let (motion, nd) = self.rotor_motion(i, &s, cmd, faults);
+            n_dot[i] = nd;
+            tilt_rate[i] = motion.tilt_rate_radps;
+            let ps = unit.body.pose(&motion);
+            coupler.add(&unit.body, &motion, &ps);
             let v_hub_b = fc.v_air_b_mps + w_air.cross(&ps.hub_b_m) + ps.hub_rate_b_mps;
             let v_hub_r = ps.c_br.transpose() * v_hub_b;
-            let l = self.rotors[i].propeller.loads(
+            let l = unit.propeller.loads(
                 &RotorInflow::from_hub_velocity(v_hub_r),
                 s.rotor_speed_revps[i],
                 fc.air.density_kgpm3,
@@ -297,6 +315,7 @@ impl TiltRotor {
             };
             props += rotor_b[i];
         }
+        let coupled = coupler.finish();
 
         // Landing gear on flat ground at the environment's ground altitude.
         let c_nb = fc.q_nb.to_dcm();
@@ -333,7 +352,6 @@ impl TiltRotor {
         let mut dx = StateVector::zeros();
         dx.fixed_rows_mut::<{ rigid_body::STATE_LEN }>(0)
             .copy_from(&d.to_vector());
-        let mut tilt_rate = [0.0; MAX_ROTORS];
         for i in 0..nr {
             // A rotor cannot spin backwards under its speed controller.
             dx[SPEED_OFFSET + i] = if s.rotor_speed_revps[i] <= 0.0 && n_dot[i] < 0.0 {
@@ -341,7 +359,6 @@ impl TiltRotor {
             } else {
                 n_dot[i]
             };
-            tilt_rate[i] = motions[i].tilt_rate_radps;
             dx[TILT_OFFSET + i] = tilt_rate[i];
         }
         for j in 0..ns {
@@ -352,33 +369,61 @@ impl TiltRotor {
             dx[SURFACE_OFFSET + j] = act.derivative(s.surface_rad[j], cmd.surface_rad[j]);
         }
 
-        let m = coupled.mass.mass_kg;
-        let weight = m * fc.gravitation_b_mps2.norm();
-        let up_b = -fc.gravitation_b_mps2 / fc.gravitation_b_mps2.norm().max(f64::MIN_POSITIVE);
-        let (lf, af, pf) = if weight > 0.0 {
-            (
-                external.force_b_n / weight,
-                aero.force_b_n.dot(&up_b) / weight,
-                props.force_b_n.dot(&up_b) / weight,
-            )
-        } else {
-            (Vector3::zeros(), 0.0, 0.0)
-        };
-        let out = Outputs {
-            flight: fc,
-            mass: coupled.mass,
-            aero,
-            rotor,
-            rotor_loads_b: rotor_b,
-            gear,
-            internal: coupled.internal_loads,
-            gravity_b_n: fc.gravitation_b_mps2 * m,
-            external,
-            load_factor_b: lf,
-            airframe_load_factor: af,
-            propeller_load_factor: pf,
-            tilt_rate_radps: tilt_rate,
-        };
+        let out = K::make(|| {
+            let m = coupled.mass.mass_kg;
+            let weight = m * fc.gravitation_b_mps2.norm();
+            let up_b = -fc.gravitation_b_mps2 / fc.gravitation_b_mps2.norm().max(f64::MIN_POSITIVE);
+            let (lf, af, pf) = if weight > 0.0 {
+                (
+                    external.force_b_n / weight,
+                    aero.force_b_n.dot(&up_b) / weight,
+                    props.force_b_n.dot(&up_b) / weight,
+                )
+            } else {
+                (Vector3::zeros(), 0.0, 0.0)
+            };
+            Outputs {
+                flight: fc,
+                mass: coupled.mass,
+                aero,
+                rotor,
+                rotor_loads_b: rotor_b,
+                gear,
+                internal: coupled.internal_loads,
+                gravity_b_n: fc.gravitation_b_mps2 * m,
+                external,
+                load_factor_b: lf,
+                airframe_load_factor: af,
+                propeller_load_factor: pf,
+                tilt_rate_radps: tilt_rate,
+            }
+        });
         (dx, out)
+    }
+}
+
+/// What [`TiltRotor::evaluate`] returns besides the derivative: the outputs, or nothing.
+trait OutputKind {
+    /// The returned value.
+    type Out;
+    /// Builds the value (calling `build` only when outputs are wanted).
+    fn make(build: impl FnOnce() -> Outputs) -> Self::Out;
+}
+
+/// Outputs not wanted (integration).
+struct NoOutputs;
+
+impl OutputKind for NoOutputs {
+    type Out = ();
+    fn make(_build: impl FnOnce() -> Outputs) -> Self::Out {}
+}
+
+/// Outputs wanted.
+struct WithOutputs;
+
+impl OutputKind for WithOutputs {
+    type Out = Outputs;
+    fn make(build: impl FnOnce() -> Outputs) -> Self::Out {
+        build()
     }
 }

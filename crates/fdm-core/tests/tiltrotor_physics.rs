@@ -18,8 +18,7 @@ use std::f64::consts::FRAC_PI_2;
 fn fly(ac: &TiltRotor, x0: StateVector, cmd: &Commands, seconds: f64, h: f64) -> StateVector {
     let env = env();
     let faults = Faults::default();
-    let mut f =
-        |_t: f64, x: &StateVector| ac.derivative(&env, x, cmd, &faults, &Vector3::zeros()).0;
+    let mut f = |_t: f64, x: &StateVector| ac.rate(&env, x, cmd, &faults, &Vector3::zeros());
     let mut x = x0;
     for k in 0..(seconds / h).round() as usize {
         x = rk4_step(&mut f, k as f64 * h, &x, h);

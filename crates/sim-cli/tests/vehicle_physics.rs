@@ -6,6 +6,7 @@ use fdm_core::earth::{EarthModel, FlatEarth};
 use fdm_core::flight_condition::Environment;
 use fdm_core::hover::hover;
 use fdm_core::integrator::rk4_step;
+use fdm_core::motor::MotorHealth;
 use fdm_core::quaternion::Quaternion;
 use fdm_core::tiltrotor::{AircraftState, Commands, Faults, StateVector};
 use fdm_core::Vector3;
@@ -52,10 +53,18 @@ fn hover_point(a: &Aircraft) -> (AircraftState, Commands) {
 }
 
 fn fly(a: &Aircraft, s0: &AircraftState, cmd: &Commands, seconds: f64) -> AircraftState {
+    fly_with(a, s0, cmd, &Faults::default(), seconds)
+}
+
+fn fly_with(
+    a: &Aircraft,
+    s0: &AircraftState,
+    cmd: &Commands,
+    f0: &Faults,
+    seconds: f64,
+) -> AircraftState {
     let env = env();
-    let f0 = Faults::default();
-    let mut f =
-        |_t: f64, x: &StateVector| a.model.derivative(&env, x, cmd, &f0, &Vector3::zeros()).0;
+    let mut f = |_t: f64, x: &StateVector| a.model.rate(&env, x, cmd, f0, &Vector3::zeros());
     let h = 1e-3;
     let mut x = s0.to_vector();
     for k in 0..(seconds / h).round() as usize {
@@ -97,20 +106,28 @@ fn uam_hover_holds_position_within_a_millimetre_for_10_s() {
 }
 
 #[test]
-fn free_fall_with_rotors_stopped_follows_half_g_t_squared_until_drag_matters() {
+fn free_fall_with_rotors_stopped_follows_half_g_t_squared() {
     for name in ["evtol_8prop.toml", "uam_6rotor.toml"] {
         let a = load(name);
         let (mut s, mut c) = hover_point(&a);
         s.rotor_speed_revps = [0.0; 8];
         c.rotor_speed_revps = [0.0; 8];
-        let end = fly(&a, &s, &c, 1.0);
-        // After 1 s at under 10 m/s, drag changes the fall by well under 1 %.
+        // A wing falling flat meets its full flat-plate drag: keep the fall short (0.2 s,
+        // under 2 m/s) so drag changes the distance by well under 0.5 %.
+        // Motors failed, so their speed controllers do not spin up to idle.
+        let faults = Faults {
+            motor: [MotorHealth::Failed; 8],
+            ..Faults::default()
+        };
+        let t = 0.2;
+        let end = fly_with(&a, &s, &c, &faults, t);
         let z = end.body.pos_e_m.z;
+        let free = 0.5 * G * t * t;
         assert!(
-            (z - 0.5 * G).abs() < 0.01 * 0.5 * G,
-            "{name}: fell {z} m in 1 s"
+            (z - free).abs() < 0.005 * free,
+            "{name}: fell {z} m in {t} s, vacuum {free} m"
         );
-        assert!(z <= 0.5 * G + 1e-9, "{name}: drag can only slow the fall");
+        assert!(z <= free + 1e-12, "{name}: drag can only slow the fall");
     }
 }
 
