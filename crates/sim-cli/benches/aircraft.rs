@@ -30,12 +30,11 @@ fn hover_point(a: &Aircraft) -> (AircraftState, Commands) {
     let h = hover(&a.model, &tilts, 9.80665, 1.225);
     let mut s = AircraftState::default();
     let mut c = Commands::default();
-    for i in 0..a.model.rotors_used() {
-        s.rotor_speed_revps[i] = h.speed_revps[i];
-        c.rotor_speed_revps[i] = h.speed_revps[i];
-        s.tilt_rad[i] = tilts[i];
-        c.tilt_rad[i] = tilts[i];
-    }
+    let n = a.model.rotors_used();
+    s.rotor_speed_revps[..n].copy_from_slice(&h.speed_revps[..n]);
+    c.rotor_speed_revps[..n].copy_from_slice(&h.speed_revps[..n]);
+    s.tilt_rad[..n].copy_from_slice(&tilts[..n]);
+    c.tilt_rad[..n].copy_from_slice(&tilts[..n]);
     // Some airspeed, so every term is evaluated.
     s.body.v_b_mps = Vector3::new(3.0, 0.5, -0.2);
     (s, c)
