@@ -43,12 +43,11 @@ fn hover_point(a: &Aircraft) -> (AircraftState, Commands) {
     assert!(h.status.balanced(), "{}: {:?}", a.name(), h.status);
     let mut s = AircraftState::default();
     let mut c = Commands::default();
-    for i in 0..m.rotors_used() {
-        s.rotor_speed_revps[i] = h.speed_revps[i];
-        c.rotor_speed_revps[i] = h.speed_revps[i];
-        s.tilt_rad[i] = tilts[i];
-        c.tilt_rad[i] = tilts[i];
-    }
+    let n = m.rotors_used();
+    s.rotor_speed_revps[..n].copy_from_slice(&h.speed_revps[..n]);
+    c.rotor_speed_revps[..n].copy_from_slice(&h.speed_revps[..n]);
+    s.tilt_rad[..n].copy_from_slice(&tilts[..n]);
+    c.tilt_rad[..n].copy_from_slice(&tilts[..n]);
     (s, c)
 }
 
