@@ -143,6 +143,9 @@ fn angular_and_linear_momentum_are_conserved_and_spin_up_counter_rotates_the_bod
             assert!(s.omega_b_radps.y.abs() < 1e-12 && s.omega_b_radps.z.abs() < 1e-12);
         }
     }
+    eprintln!(
+        "worst relative drift over 20 s: angular momentum {worst_h:.2e}, linear {worst_p:.2e}"
+    );
     assert!(
         worst_h < 1e-9,
         "angular momentum drift {worst_h:e} (relative)"
