@@ -27,8 +27,9 @@ pub struct CaseReport {
     pub written: Vec<PathBuf>,
 }
 
-/// Loads, flies and compares one case; writes `<out>/<name>.csv` and
-/// `<out>/<name>_comparison.csv` when `out_dir` is given.
+/// Loads, flies and compares one case; writes `<out>/<name>.csv`,
+/// `<out>/<name>_comparison.csv` and a plot of ours against the reference tools
+/// (`<out>/<name>.svg`, `.png`) when `out_dir` is given.
 pub fn run_case(path: &Path, out_dir: Option<&Path>) -> Result<CaseReport> {
     let case = CheckCase::load(path)?;
     let references = case
@@ -48,6 +49,13 @@ pub fn run_case(path: &Path, out_dir: Option<&Path>) -> Result<CaseReport> {
         let cmp_path = dir.join(format!("{}_comparison.csv", case.name));
         write_atomic(&cmp_path, comparison_csv(&comparison).as_bytes())?;
         written.push(cmp_path);
+        if !case.reference.is_empty() {
+            let svg = dir.join(format!("{}.svg", case.name));
+            let png = dir.join(format!("{}.png", case.name));
+            crate::plot::plot_checkcase(&case, &trajectory, &svg, &png)?;
+            written.push(svg);
+            written.push(png);
+        }
     }
     Ok(CaseReport {
         name: case.name,
