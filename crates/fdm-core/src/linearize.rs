@@ -225,8 +225,21 @@ fn lin_rate(
     r
 }
 
+/// `ẋ` of the linear coordinates at `(x, u)` about `op` in `frame` (the function
+/// [`linearize`] differentiates; e.g. for checking its step control).
+pub fn rate(
+    ac: &TiltRotor,
+    env: &Environment,
+    frame: &Frame,
+    op: &OperatingPoint,
+    x: &LinState,
+    u: &LinInput,
+) -> LinState {
+    lin_rate(ac, env, frame, op, x, u)
+}
+
 /// The scale of each linear state coordinate (sets the difference step).
-fn state_scale(ac: &TiltRotor, i: usize) -> f64 {
+pub fn state_scale(ac: &TiltRotor, i: usize) -> f64 {
     if (12..12 + MAX_ROTORS).contains(&i) {
         ac.rotors[i - 12].motor.max_speed_revps.abs().max(1.0)
     } else {
@@ -234,8 +247,8 @@ fn state_scale(ac: &TiltRotor, i: usize) -> f64 {
     }
 }
 
-/// The scale of each input coordinate.
-fn input_scale(ac: &TiltRotor, i: usize) -> f64 {
+/// The scale of each input coordinate (sets the difference step).
+pub fn input_scale(ac: &TiltRotor, i: usize) -> f64 {
     if i < MAX_ROTORS {
         ac.rotors[i].motor.max_speed_revps.abs().max(1.0)
     } else {

@@ -16,11 +16,18 @@
 //! `Jᵀ (J Jᵀ + λ1)⁻¹` (more unknowns than residuals, the minimum-norm step) or
 //! `(Jᵀ J + λ1)⁻¹ Jᵀ` (fewer), with a tiny λ for rank deficiency; each step is clamped to
 //! the bounds (a variable at a bound whose step points outward is frozen for that
-//! iteration) and halved until `‖S‖` decreases. After convergence, when the problem has
-//! more unknowns than residuals and asks for it, the peak rotor speed is lowered inside
-//! the solution set (min ‖n‖∞ of [S 49–50]): a projected-gradient step on the smooth
-//! peak `(Σ nᵢᵖ)^(1/p)` in the null space of `J`, followed by Newton corrections, until
-//! the peak stops falling.
+//! iteration and the step recomputed without it) and halved until `‖S‖` decreases. After
+//! convergence, when the problem has more unknowns than residuals and asks for it, the
+//! peak rotor speed is lowered inside the solution set (min ‖n‖∞ of [S 49–50]): a
+//! projected-gradient step on the smooth peak `(Σ xᵢᵖ)^(1/p)` in the null space of `J`,
+//! followed by Newton corrections, until the peak stops falling. Each speed counts
+//! relative to its unknown's upper bound, `xᵢ = nᵢ / n_max,ᵢ` (the motor's maximum when
+//! bounded by [`Problem::add_with_limits`]): rotors with different motors are compared by
+//! the share of their range they use, the same as min ‖n‖∞ for identical rotors.
+//!
+//! Diagnostics: [`Problem::residual_at`] and [`Problem::jacobian_at`] give the residual
+//! and the Jacobian at any values of the unknowns, e.g. to name the residuals no unknown
+//! affects after a [`Status::SingularJacobian`] or [`Status::NoProgress`].
 //!
 //! Everything is fixed-size and allocation-free; the outcome is a status with the best
 //! point found, never a panic.
@@ -51,6 +58,9 @@ pub enum Unknown {
     Tilt(u16),
     /// Deflection of one surface [rad].
     Surface(usize),
+    /// Deflection of the surfaces in the bit mask (bit j = surface j), moved together
+    /// [rad] (e.g. both ruddervators of a V-tail as a pitch control).
+    Surfaces(u16),
 }
 
 /// Which equations must balance.
@@ -119,7 +129,7 @@ pub struct Settings {
     pub max_iterations: usize,
     /// Lower the peak rotor speed among redundant solutions.
     pub minimize_peak_speed: bool,
-    /// Exponent p of the smooth peak `(Σ nᵢᵖ)^(1/p)`.
+    /// Exponent p of the smooth peak `(Σ xᵢᵖ)^(1/p)` (xᵢ: speed over its upper bound).
     pub peak_exponent: f64,
     /// Most projected-gradient rounds of the peak-speed minimization.
     pub max_peak_rounds: usize,
@@ -206,8 +216,10 @@ pub struct TrimResult {
 }
 
 type Vars = SVector<f64, MAX_UNKNOWNS>;
-type Res = SVector<f64, MAX_RESIDUALS>;
-type Jac = SMatrix<f64, MAX_RESIDUALS, MAX_UNKNOWNS>;
+/// A residual vector (the first [`Problem::residual_count`] entries are used).
+pub type Res = SVector<f64, MAX_RESIDUALS>;
+/// A Jacobian of the residuals with respect to the unknowns.
+pub type Jac = SMatrix<f64, MAX_RESIDUALS, MAX_UNKNOWNS>;
 
 impl Problem {
     /// A problem at `condition` from a base point, with no unknowns yet.
@@ -261,6 +273,9 @@ impl Problem {
                 (ac.surface_actuators[j].min, ac.surface_actuators[j].max)
             }
             Unknown::Surface(_) => (0.0, 0.0),
+            Unknown::Surfaces(mask) => mask_range(mask, ac.surface_count(), |j| {
+                (ac.surface_actuators[j].min, ac.surface_actuators[j].max)
+            }),
         };
         self.add(u, initial.clamp(lo.min(hi), hi.max(lo)), lo, hi)
     }
@@ -280,6 +295,13 @@ impl Problem {
                 Unknown::Surface(j) => {
                     if j < MAX_SURFACES {
                         s.surface_rad[j] = v
+                    }
+                }
+                Unknown::Surfaces(mask) => {
+                    for j in 0..MAX_SURFACES {
+                        if mask & (1 << j) != 0 {
+                            s.surface_rad[j] = v;
+                        }
                     }
                 }
             }
@@ -346,6 +368,33 @@ impl Problem {
         r
     }
 
+    /// The residual vector at values of the unknowns (the first [`ResidualSet`] count
+    /// entries are used; a non-finite residual is reported as 10⁶).
+    pub fn residual_at(&self, ac: &TiltRotor, env: &Environment, values: &[f64]) -> Res {
+        let mut q = Vars::zeros();
+        for (i, v) in values.iter().take(MAX_UNKNOWNS).enumerate() {
+            q[i] = *v;
+        }
+        self.residual(ac, env, q.as_slice())
+    }
+
+    /// The central-difference Jacobian of the residuals at values of the unknowns
+    /// (one-sided at a bound; columns of unknowns without range are zero).
+    pub fn jacobian_at(&self, ac: &TiltRotor, env: &Environment, values: &[f64]) -> Jac {
+        let mut q = Vars::zeros();
+        for (i, v) in values.iter().take(MAX_UNKNOWNS).enumerate() {
+            q[i] = *v;
+        }
+        let k = self.unknown_count.min(MAX_UNKNOWNS);
+        let m = self.residuals.count().min(MAX_RESIDUALS);
+        self.jacobian(ac, env, &q, k, m).0
+    }
+
+    /// Number of residuals the problem balances.
+    pub fn residual_count(&self) -> usize {
+        self.residuals.count().min(MAX_RESIDUALS)
+    }
+
     fn valid(&self) -> bool {
         let k = self.unknown_count;
         k > 0
@@ -394,7 +443,7 @@ impl Problem {
                 status = Status::SingularJacobian;
                 break;
             }
-            let step = newton_step(&j, &s, &free, k, m);
+            let step = self.bounded_step(&j, &s, &q, free, k, m);
             match self.line_search(ac, env, &q, &step, &s, k, &mut evals) {
                 Some((q1, s1)) => {
                     q = q1;
@@ -495,6 +544,42 @@ impl Problem {
         (j, free, n)
     }
 
+    /// The Newton step over the free unknowns, with every unknown that sits on a bound
+    /// and whose step points outward frozen (removed from the step) and the step
+    /// recomputed, so that the other unknowns still take up the residual.
+    fn bounded_step(
+        &self,
+        j: &Jac,
+        s: &Res,
+        q: &Vars,
+        mut free: [bool; MAX_UNKNOWNS],
+        k: usize,
+        m: usize,
+    ) -> Vars {
+        let mut step = newton_step(j, s, &free, k, m);
+        for _ in 0..k {
+            let mut frozen = false;
+            for i in 0..k {
+                let outward = (q[i] <= self.lower[i] && step[i] < 0.0)
+                    || (q[i] >= self.upper[i] && step[i] > 0.0);
+                if free[i] && outward {
+                    free[i] = false;
+                    frozen = true;
+                }
+            }
+            if !frozen {
+                break;
+            }
+            step = newton_step(j, s, &free, k, m);
+        }
+        for i in 0..k {
+            if !free[i] {
+                step[i] = 0.0;
+            }
+        }
+        step
+    }
+
     /// Backtracking along `step` (clamped to the bounds) until ‖S‖ decreases.
     #[allow(clippy::too_many_arguments)]
     fn line_search(
@@ -544,7 +629,17 @@ impl Problem {
         let p = self.settings.peak_exponent.max(2.0);
         let mut q = *q0;
         let mut rounds = 0;
+        // Each speed relative to its upper bound (the motor's maximum speed when bounded
+        // by the aircraft's limits), so that rotors with different motors are compared by
+        // the fraction of their range they use.
+        let unit = |i: usize| self.upper[i].abs().max(self.lower[i].abs()).max(1e-9);
         let peak = |q: &Vars| -> f64 {
+            (0..k)
+                .filter(|&i| self.is_speed(i))
+                .map(|i| q[i].abs() / unit(i))
+                .fold(0.0, f64::max)
+        };
+        let peak_abs = |q: &Vars| -> f64 {
             (0..k)
                 .filter(|&i| self.is_speed(i))
                 .map(|i| q[i].abs())
@@ -559,18 +654,19 @@ impl Problem {
             rounds += 1;
             let (j, mut free, n_eval) = self.jacobian(ac, env, &q, k, m);
             *evals += n_eval;
-            // Gradient of (Σ (n/n_peak)^p)^(1/p), scaled to the peak.
+            // Gradient of (Σ (xᵢ/x_peak)^p)^(1/p) with xᵢ = nᵢ / n_unit,ᵢ.
             let np = peak(&q).max(1e-9);
             let mut grad = Vars::zeros();
             let mut sum = 0.0;
             for i in 0..k {
                 if self.is_speed(i) {
-                    sum += pow(q[i].abs() / np, p);
+                    sum += pow(q[i].abs() / unit(i) / np, p);
                 }
             }
             for i in 0..k {
                 if self.is_speed(i) {
-                    grad[i] = pow(sum, 1.0 / p - 1.0) * pow(q[i].abs() / np, p - 1.0);
+                    grad[i] =
+                        pow(sum, 1.0 / p - 1.0) * pow(q[i].abs() / unit(i) / np, p - 1.0) / unit(i);
                 }
                 // A variable on its bound stays there when the descent would push it out.
                 if q[i] <= self.lower[i] && grad[i] > 0.0 || q[i] >= self.upper[i] && grad[i] < 0.0
@@ -583,7 +679,7 @@ impl Problem {
                 break;
             }
             // Move down the gradient by a fraction of the peak, then restore S = 0.
-            let scale = gain * np / d.amax().max(1e-12);
+            let scale = gain * peak_abs(&q).max(1e-9) / d.amax().max(1e-12);
             let mut q1 = q;
             for i in 0..k {
                 q1[i] = (q[i] - scale * d[i]).clamp(self.lower[i], self.upper[i]);
@@ -596,7 +692,7 @@ impl Problem {
                 }
                 let (j1, free1, n1) = self.jacobian(ac, env, &q1, k, m);
                 *evals += n1;
-                let st = newton_step(&j1, &s1, &free1, k, m);
+                let st = self.bounded_step(&j1, &s1, &q1, free1, k, m);
                 match self.line_search(ac, env, &q1, &st, &s1, k, evals) {
                     Some((a, b)) => {
                         q1 = a;

@@ -11,6 +11,7 @@ pub mod aircraft_report;
 pub mod checkcase;
 pub mod checkcase_report;
 pub mod config_file;
+pub mod envelope;
 pub mod error;
 pub mod linear_model;
 pub mod output;
@@ -18,6 +19,10 @@ pub mod plot;
 pub mod reference;
 pub mod sensors;
 pub mod trajectory;
+pub mod trim_cli;
+pub mod trim_grid;
+pub mod trim_presets;
+pub mod trim_report;
 pub mod units;
 pub mod vehicle_file;
 

@@ -105,7 +105,12 @@ impl Mode {
     }
 }
 
-fn resolve(names: &[String], label: &dyn Fn(usize) -> (String, &'static str), n: usize, what: &str) -> Result<Vec<usize>> {
+fn resolve(
+    names: &[String],
+    label: &dyn Fn(usize) -> (String, &'static str),
+    n: usize,
+    what: &str,
+) -> Result<Vec<usize>> {
     names
         .iter()
         .map(|name| {
@@ -117,7 +122,15 @@ fn resolve(names: &[String], label: &dyn Fn(usize) -> (String, &'static str), n:
 }
 
 /// The output vector at a linear state and input.
-fn outputs(ac: &TiltRotor, env: &Environment, frame: &Frame, op: &OperatingPoint, x: &LinState, u: &LinInput, which: &[usize]) -> Vec<f64> {
+fn outputs(
+    ac: &TiltRotor,
+    env: &Environment,
+    frame: &Frame,
+    op: &OperatingPoint,
+    x: &LinState,
+    u: &LinInput,
+    which: &[usize],
+) -> Vec<f64> {
     let s = frame.from_lin(x);
     let c = commands_of(u, &op.commands);
     let (_, out) = ac.derivative(env, &s.to_vector(), &c, &op.faults, &op.wind_ned_mps);
@@ -150,7 +163,10 @@ fn richardson(f: &dyn Fn(f64) -> Vec<f64>, h: f64) -> Vec<f64> {
         p.iter().zip(&m).map(|(a, b)| (a - b) / (2.0 * h)).collect()
     };
     let (d1, d2) = (d(h), d(0.5 * h));
-    d1.iter().zip(&d2).map(|(a, b)| (4.0 * b - a) / 3.0).collect()
+    d1.iter()
+        .zip(&d2)
+        .map(|(a, b)| (4.0 * b - a) / 3.0)
+        .collect()
 }
 
 impl LinearModel {
@@ -190,14 +206,22 @@ impl LinearModel {
         let ys: Vec<usize> = outputs_wanted
             .iter()
             .map(|n| {
-                OUTPUTS
-                    .iter()
-                    .position(|(o, _)| o == n)
-                    .ok_or_else(|| Error::Run(format!("unknown output {n:?}; known: {}", OUTPUTS.iter().map(|o| o.0).collect::<Vec<_>>().join(", "))))
+                OUTPUTS.iter().position(|(o, _)| o == n).ok_or_else(|| {
+                    Error::Run(format!(
+                        "unknown output {n:?}; known: {}",
+                        OUTPUTS.iter().map(|o| o.0).collect::<Vec<_>>().join(", ")
+                    ))
+                })
             })
             .collect::<Result<_>>()?;
-        let a = xs.iter().map(|&r| xs.iter().map(|&c| lin.a[(r, c)]).collect()).collect();
-        let b = xs.iter().map(|&r| us.iter().map(|&c| lin.b[(r, c)]).collect()).collect();
+        let a = xs
+            .iter()
+            .map(|&r| xs.iter().map(|&c| lin.a[(r, c)]).collect())
+            .collect();
+        let b = xs
+            .iter()
+            .map(|&r| us.iter().map(|&c| lin.b[(r, c)]).collect())
+            .collect();
         // C and D by differences of the outputs.
         let frame = Frame::at(env, &op.state);
         let x0 = frame.to_lin(&op.state);
@@ -301,7 +325,10 @@ impl LinearModel {
                 dominant: dom,
             });
         }
-        modes.sort_by(|a, b| a.natural_frequency_radps.total_cmp(&b.natural_frequency_radps));
+        modes.sort_by(|a, b| {
+            a.natural_frequency_radps
+                .total_cmp(&b.natural_frequency_radps)
+        });
         Ok(modes)
     }
 
@@ -323,7 +350,11 @@ impl LinearModel {
             } else {
                 format!("{:.3}", m.time_constant_s)
             };
-            let dom: Vec<String> = m.dominant.iter().map(|(n, v)| format!("{n} {v:.2}")).collect();
+            let dom: Vec<String> = m
+                .dominant
+                .iter()
+                .map(|(n, v)| format!("{n} {v:.2}"))
+                .collect();
             let _ = writeln!(
                 s,
                 "{:>24} {:>10.4} {:>10.3} {:>10}  {}{}",

@@ -1,7 +1,8 @@
 //! The `tiltsim` command. With no arguments it runs the built-in default job: every NESC
 //! 6-DOF check-case in `assets/checkcases`, printing the comparison with the reference
 //! tools and writing the trajectories to `out/checkcases/`. `tiltsim aircraft <file>`
-//! checks an aircraft definition and prints its derived properties.
+//! checks an aircraft definition and prints its derived properties; `tiltsim trim`,
+//! `linearize` and `envelope` trim it, linearize it and map its level-flight envelope.
 use clap::{Parser, Subcommand};
 use sim_cli::checkcase_report::{comparison_table, default_cases, run_case};
 use std::path::PathBuf;
@@ -38,6 +39,9 @@ enum Command {
         #[arg(required = true)]
         files: Vec<PathBuf>,
     },
+    // Trim, linearization and the flight envelope (sim_cli::trim_cli).
+    #[command(flatten)]
+    Trim(sim_cli::trim_cli::TrimCommand),
 }
 
 fn aircraft(files: Vec<PathBuf>) -> Result<bool, sim_cli::Error> {
@@ -102,6 +106,7 @@ fn main() -> ExitCode {
         None => checkcases(Vec::new(), PathBuf::from("out/checkcases"), false),
         Some(Command::Checkcase { files, out, quiet }) => checkcases(files, out, quiet),
         Some(Command::Aircraft { files }) => aircraft(files),
+        Some(Command::Trim(cmd)) => sim_cli::trim_cli::run(cmd),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,

@@ -30,6 +30,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
 use typeset::Typeset;
 
+pub mod envelope;
 mod typeset;
 
 /// The name of the time column every plotted trajectory must have [s].
