@@ -21,11 +21,11 @@ const DEG: f64 = std::f64::consts::PI / 180.0;
 #[derive(Debug, Subcommand)]
 pub enum TrimCommand {
     /// Trim an aircraft at a flight condition and print the trimmed state and inputs.
-    Trim(TrimArgs),
+    Trim(Box<TrimArgs>),
     /// Trim, then linearize: A, B (C, D) with names and units, and the modes.
-    Linearize(LinearizeArgs),
+    Linearize(Box<LinearizeArgs>),
     /// Level-flight envelope over airspeed × tilt: CSV data and an SVG/PNG chart.
-    Envelope(EnvelopeArgs),
+    Envelope(Box<EnvelopeArgs>),
 }
 
 /// The flight condition options shared by `trim` and `linearize`.

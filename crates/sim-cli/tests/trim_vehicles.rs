@@ -113,8 +113,8 @@ fn uam_rotor_failure_in_vertical_take_off_stops_the_diagonal_partner() {
     assert_eq!(s[0], 0.0, "the failed rotor is held stopped");
     assert!(s[5] < 0.01 * n_h, "rotor 6 is (near) zero: {} rev/s", s[5]);
     assert!(thrust(&failed, 5) < 1e-6 * w);
-    for i in 1..5 {
-        let ratio = s[i] / n_h;
+    for (i, &si) in s.iter().enumerate().take(5).skip(1) {
+        let ratio = si / n_h;
         assert!((1.22..=1.24).contains(&ratio), "rotor {}: {ratio}", i + 1);
         let t = thrust(&failed, i) / thrust(&healthy, i);
         assert!(
