@@ -67,7 +67,8 @@ impl Phase {
     }
 }
 
-/// A grid range `start:stop:step` (inclusive of `stop` within half a step).
+/// A grid range `start:stop:step`: `start + k·step` for every k that stays at or below
+/// `stop` (`stop` included when it is on the grid).
 pub fn parse_range(option: &str, text: &str) -> Result<Vec<f64>> {
     let bad = |reason: String| Error::config(&PathBuf::from("<command line>"), option, reason);
     let parts: Vec<&str> = text.split(':').collect();
@@ -87,7 +88,8 @@ pub fn parse_range(option: &str, text: &str) -> Result<Vec<f64>> {
             "needs start ≤ stop and a positive step, got {text:?}"
         )));
     }
-    let n = ((b - a) / h + 0.5).floor() as usize + 1;
+    // Every point up to `stop` (with a round-off allowance of 1e-9 step).
+    let n = ((b - a) / h + 1e-9).floor() as usize + 1;
     if n > 10_000 {
         return Err(bad(format!("{n} points is too many (at most 10000)")));
     }
@@ -450,5 +452,31 @@ impl Envelope {
             out.push(p);
         }
         Ok(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ranges_include_the_stop_and_reject_bad_text() {
+        assert_eq!(parse_range("--speeds", "0:30:1").unwrap().len(), 31);
+        let t = parse_range("--tilts", "0:90:5").unwrap();
+        assert_eq!((t.len(), t[18]), (19, 90.0));
+        let r = parse_range("--x", "2:3:0.4").unwrap();
+        assert_eq!(r.len(), 3);
+        assert!((r[2] - 2.8).abs() < 1e-12);
+        for bad in ["0:30", "0:x:1", "5:1:1", "0:1:0", "0:1:-1", "0:1e9:1e-3"] {
+            assert!(parse_range("--speeds", bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn phases_follow_the_airframe_load_factor() {
+        assert_eq!(Phase::of(0.05), Phase::Hover);
+        assert_eq!(Phase::of(0.1), Phase::Transition);
+        assert_eq!(Phase::of(1.44), Phase::Transition);
+        assert_eq!(Phase::of(1.45), Phase::Cruise);
     }
 }

@@ -210,7 +210,7 @@ pub fn format_trim(a: &Aircraft, o: &TrimOutcome) -> String {
         req.preset.name(),
         p.condition.airspeed_mps,
         p.condition.climb_rate_mps,
-        -p.condition.accel_ned_mps2.z,
+        -p.condition.accel_ned_mps2.z + 0.0,
         o.problem.turn_rate_radps / DEG,
         p.condition.altitude_m
     );
@@ -229,7 +229,7 @@ pub fn format_trim(a: &Aircraft, o: &TrimOutcome) -> String {
     }
     let _ = writeln!(
         s,
-        "Status: {} after {} iterations ({} model evaluations); residual ‖S‖₂ = {:.3e} (accelerations in g, rates in 1/s²·1 s)",
+        "Status: {} after {} iterations ({} model evaluations); residual ‖S‖₂ = {:.3e} (accelerations over g; angular accelerations in rad/s² × 1 s)",
         status_word(r.status),
         r.iterations,
         r.evaluations,
@@ -365,25 +365,18 @@ fn matrix_text(s: &mut String, title: &str, rows: &[String], cols: &[String], m:
         .max()
         .unwrap_or(0)
         .max(6);
+    let widths: Vec<usize> = cols.iter().map(|c| c.chars().count().max(12)).collect();
     let _ = write!(s, "  {:<w$}", "");
-    for c in cols {
-        let _ = write!(s, " {:>12}", truncate(c, 12));
+    for (c, cw) in cols.iter().zip(&widths) {
+        let _ = write!(s, " {c:>cw$}");
     }
     let _ = writeln!(s);
     for (r, row) in rows.iter().zip(m) {
-        let _ = write!(s, "  {:<w$}", r);
-        for v in row {
-            let _ = write!(s, " {:>12.5e}", v);
+        let _ = write!(s, "  {r:<w$}");
+        for (v, cw) in row.iter().zip(&widths) {
+            let _ = write!(s, " {v:>cw$.5e}");
         }
         let _ = writeln!(s);
-    }
-}
-
-fn truncate(s: &str, n: usize) -> String {
-    if s.chars().count() <= n {
-        s.to_string()
-    } else {
-        s.chars().take(n).collect()
     }
 }
 

@@ -616,3 +616,30 @@ fn grid_results_do_not_depend_on_the_thread_count() {
     assert_eq!(one[5][3].request.tilt, TiltSetting::Given(30.0 * DEG));
     assert_eq!(one[5][3].request.speed_mps, 12.0);
 }
+
+#[test]
+fn preset_groups_follow_the_vehicle_layout() {
+    use sim_cli::trim_presets::{mirror_groups, pitch_surface_mask, tilting_mask};
+    let uam = load("uam_6rotor.toml");
+    let ev = load("evtol_8prop.toml");
+    assert_eq!(mirror_groups(&uam, &[]), vec![0b11, 0b1100, 0b11_0000]);
+    assert_eq!(mirror_groups(&uam, &[0]), vec![0b10, 0b1100, 0b11_0000]);
+    assert_eq!(tilting_mask(&uam), 0b1100);
+    assert_eq!(tilting_mask(&ev), 0xff);
+    // Both ruddervators pitch the UAM; the eVTOL's elevator alone (not its ailerons).
+    assert_eq!(pitch_surface_mask(&uam), 0b1100);
+    assert_eq!(pitch_surface_mask(&ev), 0b100);
+    // The level preset of the eVTOL: pitch, elevator, four mirror-pair speeds.
+    let p = build(&ev, &TrimRequest::level(20.0, TiltSetting::Given(0.0), 0.0)).unwrap();
+    assert_eq!(
+        p.labels,
+        vec![
+            "pitch",
+            "elevator",
+            "speed front_inner_left+front_inner_right",
+            "speed front_outer_left+front_outer_right",
+            "speed rear_inner_left+rear_inner_right",
+            "speed rear_outer_left+rear_outer_right"
+        ]
+    );
+}
