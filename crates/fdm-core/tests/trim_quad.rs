@@ -153,3 +153,28 @@ fn infeasible_requests_fail_with_a_status_and_the_best_point() {
     let p = Problem::new(Condition::default(), hover_base(), EulerAngles::default());
     assert_eq!(p.solve(&ac, &env()).status, Status::InvalidProblem);
 }
+
+#[test]
+fn an_unknown_held_on_its_bound_leaves_the_others_a_full_newton_step() {
+    // The heave balance alone, with the front pair starting on its upper bound below the
+    // hover speed: the minimum-norm step would raise both pairs equally; with the front
+    // pair frozen on its bound the rear pair takes the whole step and Newton converges
+    // in a few iterations (clamping the step alone only halves the residual per
+    // iteration: about 30 iterations to 1e-10).
+    let ac = quad(true);
+    let n_h = hover_speed_revps();
+    let mut p = Problem::new(Condition::default(), hover_base(), EulerAngles::default());
+    p.residuals = ResidualSet { mask: 0b100 };
+    p.settings.minimize_peak_speed = false;
+    p.add(Unknown::RotorSpeed(0b0011), 0.95 * n_h, 0.0, 0.95 * n_h);
+    p.add(Unknown::RotorSpeed(0b1100), 0.95 * n_h, 0.0, 150.0);
+    let r = p.solve(&ac, &env());
+    assert_eq!(r.status, Status::Converged, "{r:?}");
+    // Heave statics: 2 c_T0 (n_f² + n_r²) = W, with the front pair within its bound.
+    let (n_f, n_r) = (r.values[0], r.values[1]);
+    assert!(n_f <= 0.95 * n_h);
+    let w = 4.0 * C_T0 * n_h * n_h;
+    let t = 2.0 * C_T0 * (n_f * n_f + n_r * n_r);
+    assert!((t - w).abs() < 1e-8 * w, "{t} vs {w}");
+    assert!(r.iterations <= 8, "{} iterations", r.iterations);
+}
