@@ -6,15 +6,16 @@
 //! - Earth-relative velocity in NED `v_n = C_nb v_b`; air-relative velocity in body axes
 //!   `v_air_b = v_b - C_bn w_n` for the wind `w_n` (NED, an input of every evaluation so
 //!   it may vary with position and time);
-//! - `V = |v_air_b|`, `α = atan2(w, u)`, `β = asin(v / V)` (0 at V = 0),
+//! - `V = |v_air_b|`, `α = atan2(w, u)`, `β = asin(v / V)` (0 at V = 0, see
+//!   [`AirData`]),
 //!   `q̄ = ½ ρ V²`, Mach `V / a` from the 1976 atmosphere at the geodetic altitude;
 //! - body rate relative to the Earth (and the air mass) `ω_eb = ω - C_be ω_ie`;
 //! - gravitation in body axes.
+use crate::aerodynamics::AirData;
 use crate::atmosphere::{AirState, Us1976};
 use crate::earth::{EarthModel, Geodetic};
 use crate::quaternion::Quaternion;
 use crate::rigid_body::RigidBodyState;
-use libm::{asin, atan2};
 use nalgebra::Vector3;
 
 /// The world a vehicle flies in.
@@ -61,6 +62,18 @@ pub struct FlightCondition {
 }
 
 impl FlightCondition {
+    /// The air data of this condition (no recomputation).
+    pub fn air_data(&self) -> AirData {
+        AirData {
+            v_air_b_mps: self.v_air_b_mps,
+            airspeed_mps: self.airspeed_mps,
+            alpha_rad: self.alpha_rad,
+            beta_rad: self.beta_rad,
+            density_kgpm3: self.air.density_kgpm3,
+            dynamic_pressure_pa: self.dynamic_pressure_pa,
+        }
+    }
+
     /// Evaluates the flight condition of `state` in `env` with the wind `wind_ned_mps`.
     pub fn evaluate(
         env: &Environment,
@@ -72,16 +85,9 @@ impl FlightCondition {
         let q_nb = q_en.conjugate().mul(&state.q_eb);
         let v_ned = q_nb.rotate(&state.v_b_mps);
         let v_air_b = state.v_b_mps - q_nb.inverse_rotate(wind_ned_mps);
-        let airspeed = v_air_b.norm();
         let air = env.atmosphere.at_geometric(geodetic.altitude_m);
-        let (alpha, beta) = if airspeed > 0.0 {
-            (
-                atan2(v_air_b.z, v_air_b.x),
-                asin((v_air_b.y / airspeed).clamp(-1.0, 1.0)),
-            )
-        } else {
-            (0.0, 0.0)
-        };
+        let ad = AirData::new(v_air_b, air.density_kgpm3);
+        let airspeed = ad.airspeed_mps;
         let g_e = env.earth.gravitation_e(&state.pos_e_m);
         let g_b = state.q_eb.inverse_rotate(&g_e);
         let omega_ie_b = state.q_eb.inverse_rotate(&env.earth.omega_ie_e());
@@ -91,9 +97,9 @@ impl FlightCondition {
             v_ned_mps: v_ned,
             v_air_b_mps: v_air_b,
             airspeed_mps: airspeed,
-            alpha_rad: alpha,
-            beta_rad: beta,
-            dynamic_pressure_pa: 0.5 * air.density_kgpm3 * airspeed * airspeed,
+            alpha_rad: ad.alpha_rad,
+            beta_rad: ad.beta_rad,
+            dynamic_pressure_pa: ad.dynamic_pressure_pa,
             mach: if air.speed_of_sound_mps > 0.0 {
                 airspeed / air.speed_of_sound_mps
             } else {

@@ -68,8 +68,22 @@ pub struct RotorMotion {
 /// Rotation by `angle` about the unit axis `a` (Rodrigues):
 /// `R = cos θ 1 + sin θ [a×] + (1 − cos θ) a aᵀ`.
 pub fn axis_rotation(a: &Vector3<f64>, angle_rad: f64) -> Matrix3<f64> {
-    let (s, c) = sincos(angle_rad);
+    let (s, c) = sincos_near_quadrant(angle_rad);
     Matrix3::identity() * c + a.cross_matrix() * s + (a * a.transpose()) * (1.0 - c)
+}
+
+/// `(sin θ, cos θ)`, evaluated about π/2 for tilts near hover so the argument stays in the
+/// range where libm needs no argument reduction (`sin θ = cos(θ − π/2)`,
+/// `cos θ = −sin(θ − π/2)`).
+#[inline]
+fn sincos_near_quadrant(angle_rad: f64) -> (f64, f64) {
+    use core::f64::consts::{FRAC_PI_2, FRAC_PI_4};
+    if angle_rad > FRAC_PI_4 && angle_rad < 3.0 * FRAC_PI_4 {
+        let (s, c) = sincos(angle_rad - FRAC_PI_2);
+        (c, -s)
+    } else {
+        sincos(angle_rad)
+    }
 }
 
 /// `C J Cᵀ`, with the shortcut `J_t 1 + (J_s − J_t) x xᵀ` (x: first column of C) for an
@@ -282,6 +296,18 @@ impl Coupler {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_shifted_sine_and_cosine_equal_libm() {
+        for k in -400..=400 {
+            let x = k as f64 * 0.01;
+            let (s, c) = sincos_near_quadrant(x);
+            assert!(
+                (s - libm::sin(x)).abs() < 4e-16 && (c - libm::cos(x)).abs() < 4e-16,
+                "{x}"
+            );
+        }
+    }
 
     #[test]
     fn tilting_the_assembly_turns_thrust_from_forward_to_up() {

@@ -20,7 +20,7 @@
 //! Tilt: δ = 0 thrust along the zero-tilt rotor axis (body +x for a conventional layout),
 //! δ = 90° thrust along -z (hover).
 use crate::actuator::{Actuator, ActuatorMode, ActuatorParams};
-use crate::aerodynamics::{self, AeroLoads, AeroParams, AirData};
+use crate::aerodynamics::{self, AeroLoads, AeroParams};
 use crate::flight_condition::{Environment, FlightCondition};
 use crate::landing_gear::{GearBodyState, GearInputs, GearOutput, LandingGear};
 use crate::motor::{Motor, MotorHealth};
@@ -279,7 +279,7 @@ impl TiltRotor {
         let fc = FlightCondition::evaluate(env, &s.body, wind_ned_mps);
 
         // Airframe aerodynamics.
-        let air = AirData::new(fc.v_air_b_mps, fc.air.density_kgpm3);
+        let air = fc.air_data();
         let aero =
             aerodynamics::loads(&self.aero, &air, &fc.omega_eb_b_radps, &s.surface_rad[..ns]);
 
