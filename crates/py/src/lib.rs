@@ -9,10 +9,15 @@
 //! - [`run_checkcase`]: one check-case flown and compared with its reference tools
 //!   ([`sim_cli::checkcase_report::run_case`], nothing written), as a [`CheckcaseResult`].
 //! - [`checkcase_files`]: the shipped check-case files.
+//! - [`aircraft::Aircraft`]: an aircraft file loaded, its derived properties, its hover
+//!   point and the model's state derivative at a given state; `STATE_NAMES` names the
+//!   entries of the packed state.
 //! - Errors: one exception tree under [`TiltsimError`], one class per
 //!   [`sim_cli::Error`] variant, with the Rust error's `Display` as the message so that
 //!   Python users read exactly what the CLI prints.
 #![deny(missing_docs)]
+
+mod aircraft;
 
 use fdm_core::atmosphere::{AirState, Us1976};
 use numpy::ndarray::ArrayD;
@@ -227,6 +232,8 @@ fn _tiltsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run_checkcase, m)?)?;
     m.add_function(wrap_pyfunction!(checkcase_files, m)?)?;
     m.add_class::<CheckcaseResult>()?;
+    m.add_class::<aircraft::Aircraft>()?;
+    m.add("STATE_NAMES", aircraft::state_names())?;
     m.add("TiltsimError", py.get_type::<TiltsimError>())?;
     m.add("ConfigError", py.get_type::<ConfigError>())?;
     m.add("DataError", py.get_type::<DataError>())?;

@@ -6,6 +6,9 @@ from that code. SI units unless a name says otherwise.
 - :func:`atmosphere` -- U.S. Standard Atmosphere 1976 on a float or an array-like.
 - :func:`run_checkcase` -- fly one NESC check-case file and compare it with the reference
   tools; returns a :class:`CheckcaseResult`. :func:`checkcase_files` lists the shipped ones.
+- :class:`Aircraft` -- an aircraft file loaded: labels, derived properties
+  (:meth:`Aircraft.report`), hover point and the model's state derivative at a state
+  (:meth:`Aircraft.derivative`, entries of ``state_dot`` named by :data:`STATE_NAMES`).
 - Errors: every exception raised by tiltsim is a :class:`TiltsimError`:
   :class:`ConfigError` (bad case or vehicle file), :class:`DataError` (bad data file),
   :class:`FileError` (unreadable file), :class:`RunError` (run not completed). The message
@@ -13,6 +16,8 @@ from that code. SI units unless a name says otherwise.
 """
 
 from ._tiltsim import (
+    STATE_NAMES,
+    Aircraft,
     CheckcaseResult,
     ConfigError,
     DataError,
@@ -26,6 +31,8 @@ from ._tiltsim import (
 )
 
 __all__ = [
+    "Aircraft",
+    "STATE_NAMES",
     "CheckcaseResult",
     "ConfigError",
     "DataError",

@@ -1,5 +1,7 @@
 """Type stubs of the ``tiltsim`` package: the API of ``tiltsim._tiltsim``, re-exported."""
 
+from ._tiltsim import STATE_NAMES as STATE_NAMES
+from ._tiltsim import Aircraft as Aircraft
 from ._tiltsim import CheckcaseResult as CheckcaseResult
 from ._tiltsim import ConfigError as ConfigError
 from ._tiltsim import DataError as DataError
@@ -12,6 +14,8 @@ from ._tiltsim import checkcase_files as checkcase_files
 from ._tiltsim import run_checkcase as run_checkcase
 
 __all__ = [
+    "Aircraft",
+    "STATE_NAMES",
     "CheckcaseResult",
     "ConfigError",
     "DataError",
