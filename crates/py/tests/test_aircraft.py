@@ -170,13 +170,13 @@ def test_wrong_length_names_key_and_length(evtol):
 
 
 def test_nan_and_bad_values_rejected(evtol):
-    with pytest.raises(ValueError, match=r"state\['v_b_mps'\]\[1\] is nan"):
+    with pytest.raises(ValueError, match=r"state\['v_b_mps'\]\[1\] is NaN"):
         evtol.derivative({"v_b_mps": [0.0, float("nan"), 0.0]})
     with pytest.raises(ValueError, match=r"commands\['surface_rad'\]\[0\] is inf"):
         evtol.derivative({}, {"surface_rad": [np.inf] + [0.0] * (evtol.surface_count - 1)})
-    with pytest.raises(ValueError, match=r"wind_ned_mps\[2\] is nan"):
+    with pytest.raises(ValueError, match=r"wind_ned_mps\[2\] is NaN"):
         evtol.derivative({}, wind_ned_mps=(0.0, 0.0, math.nan))
-    with pytest.raises(ValueError, match="altitude_m is nan"):
+    with pytest.raises(ValueError, match="altitude_m is NaN"):
         evtol.derivative({}, altitude_m=math.nan)
     with pytest.raises(ValueError, match="not a unit quaternion"):
         evtol.derivative({"q_nb": [2.0, 0.0, 0.0, 0.0]})
