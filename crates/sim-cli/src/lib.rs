@@ -4,15 +4,21 @@
 //! Data flows one way: files are read and validated ([`config_file`], [`vehicle_file`],
 //! [`checkcase`]) into `fdm-core` values, the run produces a [`trajectory::Trajectory`],
 //! and outputs are written atomically ([`output`]); [`plot`] draws it as SVG and PNG figures.
-//! and outputs are written atomically ([`output`]). Runs are logged to MCAP
-//! ([`log_mcap`]) and read back as columns ([`read_mcap`]).
+//! Runs are logged to MCAP ([`log_mcap`]) and read back as columns ([`read_mcap`]).
+//!
+//! Software-in-the-loop runs: a [`scenario_file`] describes the flight, [`sil_run`] flies
+//! it with a [`controller`] at the flight computer's rate, [`run_report`] prints and draws
+//! the outcome, [`run_cli`] is `tiltsim run`.
 #![deny(missing_docs)]
 
 pub mod aircraft_file;
 pub mod aircraft_report;
 pub mod checkcase;
 pub mod checkcase_report;
+pub mod command_schedule;
 pub mod config_file;
+pub mod controller;
+pub mod criteria;
 pub mod envelope;
 pub mod error;
 pub mod linear_model;
@@ -21,7 +27,12 @@ pub mod output;
 pub mod plot;
 pub mod read_mcap;
 pub mod reference;
+pub mod run_cli;
+pub mod run_report;
+pub mod run_signals;
+pub mod scenario_file;
 pub mod sensors;
+pub mod sil_run;
 pub mod trajectory;
 pub mod trim_cli;
 pub mod trim_grid;

@@ -2,7 +2,8 @@
 //! 6-DOF check-case in `assets/checkcases`, printing the comparison with the reference
 //! tools and writing the trajectories to `out/checkcases/`. `tiltsim aircraft <file>`
 //! checks an aircraft definition and prints its derived properties; `tiltsim trim`,
-//! `linearize` and `envelope` trim it, linearize it and map its level-flight envelope.
+//! `linearize` and `envelope` trim it, linearize it and map its level-flight envelope;
+//! `tiltsim run <scenario>…` flies scenarios in the loop.
 use clap::{Parser, Subcommand};
 use sim_cli::checkcase_report::{comparison_table, default_cases, run_case};
 use std::path::PathBuf;
@@ -42,6 +43,9 @@ enum Command {
     // Trim, linearization and the flight envelope (sim_cli::trim_cli).
     #[command(flatten)]
     Trim(sim_cli::trim_cli::TrimCommand),
+    /// Fly scenario files in the loop with the flight code: log (MCAP), figure, summary;
+    /// or a Monte Carlo campaign over seeds (--monte-carlo N).
+    Run(sim_cli::run_cli::RunArgs),
 }
 
 fn aircraft(files: Vec<PathBuf>) -> Result<bool, sim_cli::Error> {
@@ -107,6 +111,7 @@ fn main() -> ExitCode {
         Some(Command::Checkcase { files, out, quiet }) => checkcases(files, out, quiet),
         Some(Command::Aircraft { files }) => aircraft(files),
         Some(Command::Trim(cmd)) => sim_cli::trim_cli::run(cmd),
+        Some(Command::Run(args)) => sim_cli::run_cli::run_command(args),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,

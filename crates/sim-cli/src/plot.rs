@@ -47,17 +47,18 @@ pub const PITCH_COLUMN: &str = "pitch_deg";
 /// Yaw (heading) angle [deg] (aircraft runs).
 pub const YAW_COLUMN: &str = "yaw_deg";
 
-/// The tilt angle of rotor `i` [deg] (aircraft runs): `tilt_deg_<i>`.
+/// The tilt angle of rotor `i` (numbered from 1) [deg] (aircraft runs): `tilt_deg_<i>`.
 pub fn tilt_column(i: usize) -> String {
     format!("tilt_deg_{i}")
 }
 
-/// The speed of rotor `i` [rev/s] (aircraft runs): `rotor_speed_revps_<i>`.
+/// The speed of rotor `i` (numbered from 1) [rev/s] (aircraft runs): `rotor_speed_revps_<i>`.
 pub fn rotor_speed_column(i: usize) -> String {
     format!("rotor_speed_revps_{i}")
 }
 
-/// The deflection of control surface `i` [deg] (aircraft runs): `surface_deg_<i>`.
+/// The deflection of control surface `i` (numbered from 1) [deg] (aircraft runs):
+/// `surface_deg_<i>`.
 pub fn surface_column(i: usize) -> String {
     format!("surface_deg_{i}")
 }
@@ -223,9 +224,9 @@ impl FigureSpec {
     /// | Altitude | `altitude_m` | m above mean sea level |
     /// | Airspeed | `airspeed_mps` | m/s, true airspeed |
     /// | Attitude | `roll_deg`, `pitch_deg`, `yaw_deg` | deg |
-    /// | Tilt angles | `tilt_deg_0` … `tilt_deg_<rotor_count−1>` | deg, one per rotor |
-    /// | Rotor speeds | `rotor_speed_revps_0` … | rev/s |
-    /// | Control surfaces | `surface_deg_0` … `surface_deg_<surface_count−1>` | deg |
+    /// | Tilt angles | `tilt_deg_1` … `tilt_deg_<rotor_count>` | deg, one per rotor |
+    /// | Rotor speeds | `rotor_speed_revps_1` … | rev/s |
+    /// | Control surfaces | `surface_deg_1` … `surface_deg_<surface_count>` | deg |
     ///
     /// The tilt and rotor panels are left out when `rotor_count` is 0, the surface panel
     /// when `surface_count` is 0. Bounds and bands can be added to the panels afterwards.
@@ -243,7 +244,7 @@ impl FigureSpec {
         if rotor_count > 0 {
             let mut tilt = Panel::new("Tilt angles", "tilt", "deg");
             let mut speed = Panel::new("Rotor speeds", "speed", "rev/s");
-            for i in 0..rotor_count {
+            for i in 1..=rotor_count {
                 tilt = tilt.with_series(Series::new(tilt_column(i), format!("rotor {i}")));
                 speed = speed.with_series(Series::new(rotor_speed_column(i), format!("rotor {i}")));
             }
@@ -252,7 +253,7 @@ impl FigureSpec {
         }
         if surface_count > 0 {
             let mut surfaces = Panel::new("Control surfaces", "deflection", "deg");
-            for i in 0..surface_count {
+            for i in 1..=surface_count {
                 surfaces =
                     surfaces.with_series(Series::new(surface_column(i), format!("surface {i}")));
             }
@@ -1102,9 +1103,9 @@ mod tests {
             PITCH_COLUMN.into(),
             YAW_COLUMN.into(),
         ];
-        names.extend((0..rotors).map(tilt_column));
-        names.extend((0..rotors).map(rotor_speed_column));
-        names.extend((0..surfaces).map(surface_column));
+        names.extend((1..=rotors).map(tilt_column));
+        names.extend((1..=rotors).map(rotor_speed_column));
+        names.extend((1..=surfaces).map(surface_column));
         let refs: Vec<&str> = names.iter().map(String::as_str).collect();
         let mut t = Trajectory::new(&refs);
         for k in 0..=600 {
@@ -1231,12 +1232,12 @@ mod tests {
     fn missing_column_is_named_and_nothing_is_written() {
         let dir = Scratch::new("missing");
         let traj = synthetic_run(2, 0);
-        // Four rotors asked for, two flown: rotor 2's tilt column is missing.
+        // Four rotors asked for, two flown: rotor 3's tilt column is missing.
         let spec = FigureSpec::flight_overview(4, 0);
         let (svg, png) = (dir.path("run.svg"), dir.path("run.png"));
         let e = plot_run(&traj, &spec, "t", &svg, &png).unwrap_err();
         let msg = e.to_string();
-        assert!(msg.contains("\"tilt_deg_2\""), "{msg}");
+        assert!(msg.contains("\"tilt_deg_3\""), "{msg}");
         assert!(msg.contains("Tilt angles"), "{msg}");
         assert!(matches!(e, Error::Run(_)));
         assert!(!svg.exists() && !png.exists());
@@ -1366,11 +1367,11 @@ mod tests {
                 "roll_deg",
                 "pitch_deg",
                 "yaw_deg",
-                "tilt_deg_0",
                 "tilt_deg_1",
-                "rotor_speed_revps_0",
+                "tilt_deg_2",
                 "rotor_speed_revps_1",
-                "surface_deg_0",
+                "rotor_speed_revps_2",
+                "surface_deg_1",
             ]
         );
         assert_eq!(FigureSpec::flight_overview(0, 0).panels.len(), 3);

@@ -1024,6 +1024,17 @@ impl SensorSuite {
         Ok(suite)
     }
 
+    /// Whether any sensor would take a sample at `time_s` [s] (so that the caller can
+    /// skip computing the truth when none would).
+    pub fn any_due(&self, time_s: f64) -> bool {
+        time_s.is_finite()
+            && (self.imu.due(time_s)
+                || self.pitot.due(time_s)
+                || self.barometer.due(time_s)
+                || self.alpha_vane.due(time_s)
+                || self.gps.due(time_s))
+    }
+
     /// Samples every sensor that is due at `time_s` [s] from `truth`; returns the frame
     /// when at least one delivered a reading (its `fresh` flag set), `None` otherwise.
     /// Call at least as often as the fastest sensor: a sensor samples at most once per
