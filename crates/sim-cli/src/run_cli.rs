@@ -51,7 +51,7 @@ pub struct RunArgs {
     #[arg(long = "no-plot")]
     pub no_plot: bool,
     /// Print only the summary table.
-    #[arg(long)]
+    #[arg(short, long)]
     pub quiet: bool,
 }
 
