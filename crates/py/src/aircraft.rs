@@ -76,7 +76,12 @@ const COMMAND_KEYS: [&str; 3] = ["rotor_speed_revps", "tilt_rad", "surface_rad"]
 
 /// The float64 values of `value`, a 1-D array-like of exactly `len` finite numbers;
 /// errors name `what` (e.g. `state['tilt_rad']`) and the expected length.
-fn floats(value: &Bound<'_, PyAny>, what: &str, len: usize, meaning: &str) -> PyResult<Vec<f64>> {
+pub(crate) fn floats(
+    value: &Bound<'_, PyAny>,
+    what: &str,
+    len: usize,
+    meaning: &str,
+) -> PyResult<Vec<f64>> {
     let arr: PyArrayLike1<'_, f64, AllowTypeChange> = value.extract().map_err(|_| {
         PyValueError::new_err(format!(
             "{what}: expected a 1-D array-like of {len} numbers ({meaning})"
@@ -142,11 +147,11 @@ pub(crate) struct Aircraft {
 }
 
 impl Aircraft {
-    fn nr(&self) -> usize {
+    pub(crate) fn nr(&self) -> usize {
         self.inner.model.rotors_used()
     }
 
-    fn ns(&self) -> usize {
+    pub(crate) fn ns(&self) -> usize {
         self.inner.model.surface_count()
     }
 
@@ -214,7 +219,83 @@ impl Aircraft {
         Ok((s, pos_ned))
     }
 
-    fn commands_from(
+    /// The loaded aircraft file.
+    pub(crate) fn model(&self) -> &AircraftModel {
+        &self.inner
+    }
+
+    /// The environment of [`Self::derivative`]'s arguments: `earth` (`"flat"` or
+    /// `"wgs84"`), the NED origin at `altitude_m`, the ground at `ground_altitude_m` (far
+    /// below when `None`); also the origin's Earth model and geodetic position.
+    pub(crate) fn environment(
+        earth: &str,
+        altitude_m: f64,
+        ground_altitude_m: Option<f64>,
+    ) -> PyResult<(Environment, Geodetic)> {
+        for (what, x) in [
+            ("altitude_m", Some(altitude_m)),
+            ("ground_altitude_m", ground_altitude_m),
+        ] {
+            if let Some(x) = x.filter(|x| !x.is_finite()) {
+                return Err(PyValueError::new_err(format!(
+                    "{what} is {x} (must be finite)"
+                )));
+            }
+        }
+        let origin = Geodetic {
+            altitude_m,
+            ..Default::default()
+        };
+        let model = match earth {
+            "flat" => EarthModel::Flat(FlatEarth {
+                origin,
+                ..Default::default()
+            }),
+            "wgs84" => EarthModel::Wgs84(Wgs84::default()),
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "earth: unknown model '{other}' (expected 'flat' or 'wgs84')"
+                )))
+            }
+        };
+        let env = Environment {
+            earth: model,
+            atmosphere: Us1976::default(),
+            ground_altitude_m: ground_altitude_m.unwrap_or(altitude_m - GROUND_FAR_BELOW_M),
+        };
+        Ok((env, origin))
+    }
+
+    /// The environment, state (placed in the Earth frame), commands and wind of
+    /// [`Self::derivative`]'s arguments, validated (errors name the key).
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn point_from(
+        &self,
+        state: &Bound<'_, PyAny>,
+        commands: Option<&Bound<'_, PyAny>>,
+        wind_ned_mps: Option<&Bound<'_, PyAny>>,
+        earth: &str,
+        altitude_m: f64,
+        ground_altitude_m: Option<f64>,
+    ) -> PyResult<(Environment, AircraftState, Commands, Vector3<f64>)> {
+        let (mut s, pos_ned) = self.state_from(state)?;
+        let cmd = self.commands_from(commands, &s)?;
+        let wind = match wind_ned_mps {
+            Some(w) => vec3(&floats(w, "wind_ned_mps", 3, "north, east, down")?),
+            None => Vector3::zeros(),
+        };
+        let (env, origin) = Self::environment(earth, altitude_m, ground_altitude_m)?;
+        let q_en = env.earth.q_en(&origin);
+        let q_nb = s.body.q_eb;
+        s.body.pos_e_m = match env.earth {
+            EarthModel::Flat(_) => pos_ned,
+            EarthModel::Wgs84(_) => env.earth.position_e(&origin) + q_en.rotate(&pos_ned),
+        };
+        s.body.q_eb = q_en.mul(&q_nb);
+        Ok((env, s, cmd, wind))
+    }
+
+    pub(crate) fn commands_from(
         &self,
         commands: Option<&Bound<'_, PyAny>>,
         s: &AircraftState,
@@ -259,7 +340,7 @@ fn matrix<'py>(py: Python<'py>, m: &Matrix3<f64>) -> Bound<'py, PyAny> {
         .into_any()
 }
 
-fn array<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyAny> {
+pub(crate) fn array<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyAny> {
     PyArray1::from_slice(py, v).into_any()
 }
 
@@ -295,7 +376,7 @@ impl Aircraft {
     /// Raises `ConfigError` for a malformed file or a value out of range and `FileError`
     /// for a file that cannot be read.
     #[new]
-    fn new(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
+    pub(crate) fn new(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
         let inner = py
             .allow_threads(|| AircraftModel::load(&path))
             .map_err(to_py_err)?;
@@ -468,50 +549,14 @@ impl Aircraft {
         altitude_m: f64,
         ground_altitude_m: Option<f64>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let (mut s, pos_ned) = self.state_from(state)?;
-        let cmd = self.commands_from(commands, &s)?;
-        let wind = match wind_ned_mps {
-            Some(w) => vec3(&floats(w, "wind_ned_mps", 3, "north, east, down")?),
-            None => Vector3::zeros(),
-        };
-        for (what, x) in [
-            ("altitude_m", Some(altitude_m)),
-            ("ground_altitude_m", ground_altitude_m),
-        ] {
-            if let Some(x) = x.filter(|x| !x.is_finite()) {
-                return Err(PyValueError::new_err(format!(
-                    "{what} is {x} (must be finite)"
-                )));
-            }
-        }
-        let origin = Geodetic {
+        let (env, s, cmd, wind) = self.point_from(
+            state,
+            commands,
+            wind_ned_mps,
+            earth,
             altitude_m,
-            ..Default::default()
-        };
-        let model = match earth {
-            "flat" => EarthModel::Flat(FlatEarth {
-                origin,
-                ..Default::default()
-            }),
-            "wgs84" => EarthModel::Wgs84(Wgs84::default()),
-            other => {
-                return Err(PyValueError::new_err(format!(
-                    "earth: unknown model '{other}' (expected 'flat' or 'wgs84')"
-                )))
-            }
-        };
-        let q_en = model.q_en(&origin);
-        let q_nb = s.body.q_eb;
-        s.body.pos_e_m = match model {
-            EarthModel::Flat(_) => pos_ned,
-            EarthModel::Wgs84(_) => model.position_e(&origin) + q_en.rotate(&pos_ned),
-        };
-        s.body.q_eb = q_en.mul(&q_nb);
-        let env = Environment {
-            earth: model,
-            atmosphere: Us1976::default(),
-            ground_altitude_m: ground_altitude_m.unwrap_or(altitude_m - GROUND_FAR_BELOW_M),
-        };
+            ground_altitude_m,
+        )?;
         let (dx, out): (_, Outputs) =
             self.inner
                 .model

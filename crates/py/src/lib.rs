@@ -12,12 +12,20 @@
 //! - [`aircraft::Aircraft`]: an aircraft file loaded, its derived properties, its hover
 //!   point and the model's state derivative at a given state; `STATE_NAMES` names the
 //!   entries of the packed state.
+//! - [`trim::trim`], [`linear::linearize`], [`envelope::envelope`]: the trim presets of
+//!   `tiltsim trim` as a [`trim::TrimResult`], the linear model of `tiltsim linearize`
+//!   as a [`linear::LinearModel`] with its [`linear::Mode`]s, and the level-flight
+//!   envelope of `tiltsim envelope` as numpy arrays.
 //! - Errors: one exception tree under [`TiltsimError`], one class per
 //!   [`sim_cli::Error`] variant, with the Rust error's `Display` as the message so that
-//!   Python users read exactly what the CLI prints.
+//!   Python users read exactly what the CLI prints. A trim that does not converge raises
+//!   [`TrimError`], a [`RunError`] (the CLI's exit status 1) carrying the best point.
 #![deny(missing_docs)]
 
 mod aircraft;
+mod envelope;
+mod linear;
+mod trim;
 
 use fdm_core::atmosphere::{AirState, Us1976};
 use numpy::ndarray::ArrayD;
@@ -53,6 +61,15 @@ pyo3::create_exception!(
     RunError,
     TiltsimError,
     "A run could not be completed (divergence, integrator failure)."
+);
+pyo3::create_exception!(
+    tiltsim,
+    TrimError,
+    RunError,
+    "A trim did not converge. Attributes: `status` (the solver's status: \
+     `singular_jacobian`, `no_progress`, `max_iterations`, `invalid_problem`), `reason` \
+     (why, as `tiltsim trim` prints it), `diagnostics` (list of str) and `best` (the \
+     `TrimResult` of the best point found)."
 );
 pyo3::create_exception!(
     tiltsim,
@@ -234,10 +251,17 @@ fn _tiltsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<CheckcaseResult>()?;
     m.add_class::<aircraft::Aircraft>()?;
     m.add("STATE_NAMES", aircraft::state_names())?;
+    m.add_function(wrap_pyfunction!(trim::trim, m)?)?;
+    m.add_function(wrap_pyfunction!(linear::linearize, m)?)?;
+    m.add_function(wrap_pyfunction!(envelope::envelope, m)?)?;
+    m.add_class::<trim::TrimResult>()?;
+    m.add_class::<linear::LinearModel>()?;
+    m.add_class::<linear::Mode>()?;
     m.add("TiltsimError", py.get_type::<TiltsimError>())?;
     m.add("ConfigError", py.get_type::<ConfigError>())?;
     m.add("DataError", py.get_type::<DataError>())?;
     m.add("RunError", py.get_type::<RunError>())?;
+    m.add("TrimError", py.get_type::<TrimError>())?;
     m.add("FileError", py.get_type::<FileError>())?;
     Ok(())
 }

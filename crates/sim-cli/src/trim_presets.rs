@@ -462,7 +462,11 @@ pub fn build(a: &Aircraft, req: &TrimRequest) -> Result<PresetProblem> {
             if b.abs() >= TURN_ROLL_LIMIT_RAD {
                 return Err(bad(
                     "--bank-deg",
-                    format!("must be within ±{}°", TURN_ROLL_LIMIT_RAD / DEG),
+                    format!(
+                        "must be within ±{:.0}° (exclusive), got {:.2}°",
+                        TURN_ROLL_LIMIT_RAD / DEG,
+                        b / DEG
+                    ),
                 ));
             }
             g * b.tan() / req.speed_mps
@@ -477,7 +481,7 @@ pub fn build(a: &Aircraft, req: &TrimRequest) -> Result<PresetProblem> {
         return Err(bad(
             "--turn-rate",
             format!(
-                "needs a bank of {:.1}°, beyond the ±{}° the turn preset allows",
+                "needs a bank of {:.1}°, beyond the ±{:.0}° the turn preset allows",
                 bank0 / DEG,
                 TURN_ROLL_LIMIT_RAD / DEG
             ),

@@ -9,10 +9,29 @@ from that code. SI units unless a name says otherwise.
 - :class:`Aircraft` -- an aircraft file loaded: labels, derived properties
   (:meth:`Aircraft.report`), hover point and the model's state derivative at a state
   (:meth:`Aircraft.derivative`, entries of ``state_dot`` named by :data:`STATE_NAMES`).
+- :func:`trim` -- the trim presets of ``tiltsim trim`` (hover, climb, level, turn; failed
+  rotors); returns a :class:`TrimResult` with numpy arrays, or raises :class:`TrimError`
+  carrying the best point found.
+- :func:`linearize` -- A, B, C, D about a trim or any state (``tiltsim linearize``), as a
+  :class:`LinearModel` with names, units, :meth:`LinearModel.modes` (:class:`Mode`) and
+  :meth:`LinearModel.to_statespace` (python-control).
+- :func:`envelope` -- the level-flight envelope over airspeed x tilt (``tiltsim
+  envelope``) as numpy arrays.
 - Errors: every exception raised by tiltsim is a :class:`TiltsimError`:
   :class:`ConfigError` (bad case or vehicle file), :class:`DataError` (bad data file),
-  :class:`FileError` (unreadable file), :class:`RunError` (run not completed). The message
-  is the same text the command-line tool prints (``file: key: reason``).
+  :class:`FileError` (unreadable file), :class:`RunError` (run not completed) and its
+  subclass :class:`TrimError` (trim not converged). The message is the same text the
+  command-line tool prints (``file: key: reason``). Invalid function arguments raise
+  ``ValueError`` or ``TypeError`` naming the parameter.
+
+Example (from the repository root)::
+
+    import tiltsim
+
+    r = tiltsim.trim("assets/aircraft/evtol_8prop.toml", "hover")
+    print(r)                                   # the report of ``tiltsim trim``
+    lm = tiltsim.linearize(r.aircraft, r, states="u,w,q,theta")
+    lm.A, lm.B, [m for m in lm.modes() if m.unstable]
 """
 
 from ._tiltsim import (
@@ -22,12 +41,19 @@ from ._tiltsim import (
     ConfigError,
     DataError,
     FileError,
+    LinearModel,
+    Mode,
     RunError,
     TiltsimError,
+    TrimError,
+    TrimResult,
     __version__,
     atmosphere,
     checkcase_files,
+    envelope,
+    linearize,
     run_checkcase,
+    trim,
 )
 
 __all__ = [
@@ -43,4 +69,11 @@ __all__ = [
     "atmosphere",
     "checkcase_files",
     "run_checkcase",
+    "trim",
+    "linearize",
+    "envelope",
+    "TrimResult",
+    "LinearModel",
+    "Mode",
+    "TrimError",
 ]

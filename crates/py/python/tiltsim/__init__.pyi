@@ -8,6 +8,13 @@ from ._tiltsim import DataError as DataError
 from ._tiltsim import FileError as FileError
 from ._tiltsim import RunError as RunError
 from ._tiltsim import TiltsimError as TiltsimError
+from ._tiltsim import LinearModel as LinearModel
+from ._tiltsim import Mode as Mode
+from ._tiltsim import TrimError as TrimError
+from ._tiltsim import TrimResult as TrimResult
+from ._tiltsim import envelope as envelope
+from ._tiltsim import linearize as linearize
+from ._tiltsim import trim as trim
 from ._tiltsim import __version__ as __version__
 from ._tiltsim import atmosphere as atmosphere
 from ._tiltsim import checkcase_files as checkcase_files
@@ -26,4 +33,11 @@ __all__ = [
     "atmosphere",
     "checkcase_files",
     "run_checkcase",
+    "trim",
+    "linearize",
+    "envelope",
+    "TrimResult",
+    "LinearModel",
+    "Mode",
+    "TrimError",
 ]

@@ -2,7 +2,7 @@
 ``python -m mypy.stubtest tiltsim``)."""
 
 import os
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any, Literal, TypedDict, final, overload
 
 import numpy as np
@@ -17,10 +17,17 @@ __all__ = [
     "CheckcaseResult",
     "Aircraft",
     "STATE_NAMES",
+    "trim",
+    "linearize",
+    "envelope",
+    "TrimResult",
+    "LinearModel",
+    "Mode",
     "TiltsimError",
     "ConfigError",
     "DataError",
     "RunError",
+    "TrimError",
     "FileError",
 ]
 
@@ -173,8 +180,236 @@ class Aircraft:
         ground_altitude_m: float | None = None,
     ) -> _Derivative: ...
 
+_Preset: TypeAlias = Literal["hover", "climb", "level", "turn"]
+_TrimStatus: TypeAlias = Literal[
+    "converged", "singular_jacobian", "no_progress", "max_iterations", "invalid_problem"
+]
+_RotorRef: TypeAlias = int | str
+_AircraftArg: TypeAlias = Aircraft | str | os.PathLike[str]
+_Names: TypeAlias = str | Sequence[str]
+
+class _TrimStateDict(TypedDict):
+    pos_ned_m: _Float64Array
+    q_nb: _Float64Array
+    v_b_mps: _Float64Array
+    omega_b_radps: _Float64Array
+    rotor_speed_revps: _Float64Array
+    tilt_rad: _Float64Array
+    surface_rad: _Float64Array
+
+class _TrimCommands(TypedDict):
+    rotor_speed_revps: _Float64Array
+    tilt_rad: _Float64Array
+    surface_rad: _Float64Array
+
+class _TrimCondition(TypedDict):
+    airspeed_mps: float
+    climb_mps: float
+    vertical_accel_mps2: float
+    turn_rate_degps: float
+    altitude_m: float
+
+def trim(
+    aircraft: _AircraftArg,
+    preset: _Preset = "hover",
+    *,
+    speed_mps: float = 0.0,
+    climb_mps: float = 0.0,
+    vertical_accel_mps2: float = 0.0,
+    tilt_deg: float | Literal["free"] | None = None,
+    turn_rate_degps: float | None = None,
+    bank_deg: float | None = None,
+    altitude_m: float = 0.0,
+    failed_rotors: _RotorRef | Sequence[_RotorRef] | None = None,
+    failed_speed_revps: float = 0.0,
+    max_pitch_deg: float = 15.0,
+    speed_groups: Sequence[Sequence[_RotorRef]] | None = None,
+    held_speed_revps: float = 0.0,
+    tolerance: float = 1e-10,
+    max_iterations: int = 60,
+    minimize_peak_speed: bool = True,
+) -> TrimResult: ...
+@final
+class TrimResult:
+    @property
+    def aircraft(self) -> Aircraft: ...
+    @property
+    def preset(self) -> _Preset: ...
+    @property
+    def status(self) -> _TrimStatus: ...
+    @property
+    def converged(self) -> bool: ...
+    @property
+    def reason(self) -> str: ...
+    @property
+    def diagnostics(self) -> list[str]: ...
+    @property
+    def condition(self) -> _TrimCondition: ...
+    @property
+    def failed_rotors(self) -> list[int]: ...
+    @property
+    def state(self) -> _Float64Array: ...
+    @property
+    def state_dict(self) -> _TrimStateDict: ...
+    @property
+    def commands(self) -> _TrimCommands: ...
+    @property
+    def rotor_speed_revps(self) -> _Float64Array: ...
+    @property
+    def tilt_deg(self) -> _Float64Array: ...
+    @property
+    def surface_deg(self) -> _Float64Array: ...
+    @property
+    def thrust_n(self) -> _Float64Array: ...
+    @property
+    def euler_deg(self) -> _Float64Array: ...
+    @property
+    def alpha_deg(self) -> float: ...
+    @property
+    def beta_deg(self) -> float: ...
+    @property
+    def airspeed_mps(self) -> float: ...
+    @property
+    def mass_kg(self) -> float: ...
+    @property
+    def weight_n(self) -> float: ...
+    @property
+    def airframe_load_factor(self) -> float: ...
+    @property
+    def propeller_load_factor(self) -> float: ...
+    @property
+    def unknown_names(self) -> list[str]: ...
+    @property
+    def units(self) -> list[str]: ...
+    @property
+    def unknowns(self) -> _Float64Array: ...
+    @property
+    def bounds(self) -> _Float64Array: ...
+    @property
+    def active_bounds(self) -> list[str]: ...
+    @property
+    def active_bound_details(self) -> list[str]: ...
+    @property
+    def residual_names(self) -> list[str]: ...
+    @property
+    def residual(self) -> _Float64Array: ...
+    @property
+    def residual_norm(self) -> float: ...
+    @property
+    def iterations(self) -> int: ...
+    @property
+    def evaluations(self) -> int: ...
+    def summary(self) -> str: ...
+
+def linearize(
+    aircraft: _AircraftArg,
+    point: TrimResult | Mapping[str, npt.ArrayLike] | npt.ArrayLike,
+    commands: Mapping[str, npt.ArrayLike] | None = None,
+    *,
+    states: _Names | None = None,
+    inputs: _Names | None = None,
+    outputs: _Names | None = None,
+    wind_ned_mps: npt.ArrayLike | None = None,
+    earth: Literal["flat", "wgs84"] | None = None,
+    altitude_m: float | None = None,
+    ground_altitude_m: float | None = None,
+) -> LinearModel: ...
+@final
+class LinearModel:
+    @property
+    def A(self) -> _Float64Array: ...
+    @property
+    def B(self) -> _Float64Array: ...
+    @property
+    def C(self) -> _Float64Array: ...
+    @property
+    def D(self) -> _Float64Array: ...
+    @property
+    def state_names(self) -> list[str]: ...
+    @property
+    def input_names(self) -> list[str]: ...
+    @property
+    def output_names(self) -> list[str]: ...
+    @property
+    def state_units(self) -> list[str]: ...
+    @property
+    def input_units(self) -> list[str]: ...
+    @property
+    def output_units(self) -> list[str]: ...
+    @property
+    def x0(self) -> _Float64Array: ...
+    @property
+    def u0(self) -> _Float64Array: ...
+    @property
+    def jacobian_error(self) -> float: ...
+    def modes(self) -> list[Mode]: ...
+    def eigenvalues(self) -> npt.NDArray[np.complex128]: ...
+    def summary(self) -> str: ...
+    def to_statespace(self) -> Any: ...
+
+@final
+class Mode:
+    @property
+    def eigenvalue(self) -> complex: ...
+    @property
+    def real(self) -> float: ...
+    @property
+    def imag(self) -> float: ...
+    @property
+    def oscillatory(self) -> bool: ...
+    @property
+    def natural_frequency_radps(self) -> float: ...
+    @property
+    def damping_ratio(self) -> float: ...
+    @property
+    def time_constant_s(self) -> float: ...
+    @property
+    def dominant_states(self) -> list[tuple[str, float]]: ...
+    @property
+    def unstable(self) -> bool: ...
+
+class _Envelope(TypedDict):
+    speeds_mps: _Float64Array
+    tilts_deg: _Float64Array
+    trimmed: npt.NDArray[np.bool_]
+    status: list[list[_TrimStatus]]
+    residual: _Float64Array
+    iterations: npt.NDArray[np.int64]
+    pitch_deg: _Float64Array
+    pitch_surface_deg: _Float64Array
+    peak_speed_fraction: _Float64Array
+    airframe_load_factor: _Float64Array
+    propeller_load_factor: _Float64Array
+    rotor_speed_revps: _Float64Array
+    tilt_min_deg: _Float64Array
+    tilt_max_deg: _Float64Array
+    trimmed_count: npt.NDArray[np.int64]
+    eta_airframe_max: _Float64Array
+    phase: list[Literal["hover", "transition", "cruise"]]
+    weight_n: float
+    cl_max: float
+    stall_speed_mps: float
+    hover_limit_mps: float
+    cruise_from_mps: float
+
+def envelope(
+    aircraft: _AircraftArg,
+    speeds_mps: npt.ArrayLike | None = None,
+    tilts_deg: npt.ArrayLike | None = None,
+    *,
+    altitude_m: float = 0.0,
+    max_pitch_deg: float = 15.0,
+) -> _Envelope: ...
+
 class TiltsimError(Exception): ...
 class ConfigError(TiltsimError): ...
 class DataError(TiltsimError): ...
 class RunError(TiltsimError): ...
+
+class TrimError(RunError):
+    status: _TrimStatus
+    reason: str
+    diagnostics: list[str]
+    best: TrimResult
+
 class FileError(TiltsimError): ...
