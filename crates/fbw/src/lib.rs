@@ -1,11 +1,77 @@
 //! Fly-by-wire for tilt-rotor aircraft.
 //!
-//! `#![no_std]`, heap-free and panic-free: every controller is a plain struct with an
-//! `update(&mut self, inputs, dt) -> outputs` method, no clock, no I/O, no allocation.
-//! The control levels (actuator allocation, rate, attitude, velocity) arrive in later
-//! releases; this crate is kept building for `thumbv7em-none-eabihf` from the start.
+//! `#![no_std]`, heap-free and panic-free: every block is a plain struct with its
+//! parameters validated at construction and an update method that takes the step's
+//! inputs (and `dt` where it matters) and returns outputs; no clock, no I/O, no
+//! allocation. A NaN or infinite input never comes out as a NaN or out-of-limit output.
+//! Units SI (m, s, rad, N, N·m); body axes x forward, y right, z down.
+//!
+//! # Blocks
+//! - [`filters`] (METHODS §3.3, §3.6): first-order [`LowPass`](filters::LowPass) and
+//!   [`Washout`](filters::Washout), the pre-warped Tustin [`Notch`](filters::Notch) of
+//!   [B 6.8], the delayed-sample [`DelayBandStop`](filters::DelayBandStop) of [B 6.9], the
+//!   [`MovingAverage`](filters::MovingAverage) and a general [`Biquad`](filters::Biquad),
+//!   all behind the [`Filter`](filters::Filter) trait.
+//! - [`allocation`] (METHODS §3.1–3.2 and beyond): the constrained weighted-least-squares
+//!   allocator [`WlsAllocator`](allocation::WlsAllocator) (active set, warm start,
+//!   position and rate limits, failed actuators, unachieved request reported), the
+//!   diagonal surface inversion with the pitot-noise correction and minimum-airspeed fade
+//!   ([`SurfaceInversion`](allocation::SurfaceInversion)), the propeller pseudo-inverse
+//!   over `C_prop` with the quadratic correction and the `n_min` fade, and the sequential
+//!   surfaces-first scheme.
+//!
+//! # Example
+//! A 6.5 Hz structural mode on a roll-rate signal at 100 Hz is removed by the notch,
+//! while the 0.5 Hz manoeuvre passes:
+//!
+//! ```
+//! use fbw::filters::{Filter, Notch};
+//!
+//! let dt_s = 0.01;
+//! let mut notch = Notch::new(6.5, dt_s).unwrap();
+//! let mut peak_out = 0.0_f64;
+//! for k in 0..2000 {
+//!     let t = k as f64 * dt_s;
+//!     let manoeuvre = (2.0 * core::f64::consts::PI * 0.5 * t).sin();
+//!     let mode = 0.3 * (2.0 * core::f64::consts::PI * 6.5 * t).sin();
+//!     let y = notch.update(manoeuvre + mode);
+//!     if t > 10.0 {
+//!         peak_out = peak_out.max((y - manoeuvre).abs());
+//!     }
+//! }
+//! // What is left of the mode (and the notch's small phase lag at 0.5 Hz) is tiny.
+//! assert!(peak_out < 0.1);
+//! assert!(notch.update(f64::NAN).is_finite()); // a NaN sample holds the output
+//! ```
+//!
+//! Allocating a roll/pitch/yaw moment request over four actuators with limits:
+//!
+//! ```
+//! use fbw::allocation::{ActuatorLimits, AllocationStatus, WlsAllocator, WlsSettings};
+//! use nalgebra::{SMatrix, SVector};
+//!
+//! // Moment per unit command [N·m], rows roll, pitch, yaw.
+//! let b = SMatrix::<f64, 3, 4>::new(
+//!     -1.0, 1.0, -1.0, 1.0, //
+//!     1.0, 1.0, -1.0, -1.0, //
+//!     0.2, -0.2, -0.2, 0.2,
+//! );
+//! let mut allocator = WlsAllocator::new(WlsSettings::uniform(1.0e-4)).unwrap();
+//! let limits = ActuatorLimits::<4>::symmetric(1.0, 10.0); // |u| ≤ 1, |u̇| ≤ 10 /s
+//! let request = SVector::<f64, 3>::new(0.5, -0.2, 0.1);
+//! let out = allocator.allocate(&b, &request, &limits, 0.01);
+//! assert_eq!(out.status, AllocationStatus::Converged);
+//! assert!((out.achieved - request).norm() < 1e-3);
+//! assert!(out.command.iter().all(|u| u.abs() <= 0.1 + 1e-12)); // 10 /s over 10 ms
+//! ```
 #![cfg_attr(not(feature = "std"), no_std)]
 #![deny(missing_docs)]
+
+pub mod allocation;
+mod error;
+pub mod filters;
+
+pub use error::FbwError;
 
 /// Version of the FBW parameter layout this crate understands.
 pub const PARAMETER_LAYOUT_VERSION: u32 = 0;
