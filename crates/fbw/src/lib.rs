@@ -22,26 +22,31 @@
 //!
 //! # Example
 //! A 6.5 Hz structural mode on a roll-rate signal at 100 Hz is removed by the notch,
-//! while the 0.5 Hz manoeuvre passes:
+//! while a 0.5 Hz manoeuvre passes:
 //!
 //! ```
 //! use fbw::filters::{Filter, Notch};
+//! use core::f64::consts::PI;
 //!
 //! let dt_s = 0.01;
-//! let mut notch = Notch::new(6.5, dt_s).unwrap();
-//! let mut peak_out = 0.0_f64;
-//! for k in 0..2000 {
-//!     let t = k as f64 * dt_s;
-//!     let manoeuvre = (2.0 * core::f64::consts::PI * 0.5 * t).sin();
-//!     let mode = 0.3 * (2.0 * core::f64::consts::PI * 6.5 * t).sin();
-//!     let y = notch.update(manoeuvre + mode);
-//!     if t > 10.0 {
-//!         peak_out = peak_out.max((y - manoeuvre).abs());
+//! let peak_after_settling = |frequency_hz: f64| {
+//!     let mut notch = Notch::new(6.5, dt_s).unwrap();
+//!     let mut peak = 0.0_f64;
+//!     for k in 0..2000 {
+//!         let y = notch.update((2.0 * PI * frequency_hz * k as f64 * dt_s).sin());
+//!         if k >= 1000 {
+//!             peak = peak.max(y.abs());
+//!         }
 //!     }
-//! }
-//! // What is left of the mode (and the notch's small phase lag at 0.5 Hz) is tiny.
-//! assert!(peak_out < 0.1);
-//! assert!(notch.update(f64::NAN).is_finite()); // a NaN sample holds the output
+//!     peak
+//! };
+//! assert!(peak_after_settling(6.5) < 1e-6); // the mode: nulled
+//! assert!(peak_after_settling(0.5) > 0.98); // the manoeuvre: passed (−0.1 dB)
+//!
+//! let mut notch = Notch::new(6.5, dt_s).unwrap();
+//! notch.reset(0.2);
+//! assert_eq!(notch.update(f64::NAN), notch.output()); // a NaN sample holds the output
+//! assert!(notch.health().holding);
 //! ```
 //!
 //! Allocating a roll/pitch/yaw moment request over four actuators with limits:
@@ -57,12 +62,12 @@
 //!     0.2, -0.2, -0.2, 0.2,
 //! );
 //! let mut allocator = WlsAllocator::new(WlsSettings::uniform(1.0e-4)).unwrap();
-//! let limits = ActuatorLimits::<4>::symmetric(1.0, 10.0); // |u| ≤ 1, |u̇| ≤ 10 /s
+//! let limits = ActuatorLimits::<4>::symmetric(1.0, 50.0); // |u| ≤ 1, |u̇| ≤ 50 /s
 //! let request = SVector::<f64, 3>::new(0.5, -0.2, 0.1);
 //! let out = allocator.allocate(&b, &request, &limits, 0.01);
 //! assert_eq!(out.status, AllocationStatus::Converged);
 //! assert!((out.achieved - request).norm() < 1e-3);
-//! assert!(out.command.iter().all(|u| u.abs() <= 0.1 + 1e-12)); // 10 /s over 10 ms
+//! assert!(out.command.iter().all(|u| u.abs() <= 0.5)); // 50 /s over 10 ms from 0
 //! ```
 #![cfg_attr(not(feature = "std"), no_std)]
 #![deny(missing_docs)]

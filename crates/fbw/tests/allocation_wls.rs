@@ -1,6 +1,7 @@
 //! The WLS allocator against an independent QP solver (clarabel, interior point), on
 //! random feasible and infeasible requests, with failed actuators, rate limits, warm
 //! starts, the iteration cap, and on garbage input (property test).
+#![allow(clippy::needless_range_loop)] // index loops read like the matrix algebra they check
 mod common;
 
 use clarabel::algebra::CscMatrix;
@@ -304,6 +305,7 @@ fn check_bounds_and_residual<const M: usize, const N: usize>(
     }
 }
 
+/// `cases` random problems (seeded); every command within 1e-6 of clarabel's.
 fn compare_with_clarabel<const M: usize, const N: usize>(
     seed: u64,
     cases: usize,
@@ -334,19 +336,20 @@ fn compare_with_clarabel<const M: usize, const N: usize>(
         }
         iterations += out.iterations as f64;
     }
-    println!("  (clarabel's interior-point x before polishing: max difference {worst_raw:.1e})");
+    println!(
+        "{M} x {N}, request x{request_scale}, {failures} failed, {cases} cases: \
+         max |u − u_clarabel| = {worst:.1e} (clarabel before polishing {worst_raw:.1e}), \
+         mean iterations {:.1}",
+        iterations / cases as f64
+    );
     (worst, iterations / cases as f64)
 }
 
 #[test]
 fn feasible_requests_match_clarabel() {
-    for (name, (worst, iters)) in [
-        ("3 x 8", compare_with_clarabel::<3, 8>(1, 300, 1.0, 0)),
-        ("4 x 12", compare_with_clarabel::<4, 12>(2, 300, 1.0, 0)),
-        ("6 x 24", compare_with_clarabel::<6, 24>(3, 300, 1.0, 0)),
-    ] {
-        println!("feasible {name}: max |u − u_clarabel| = {worst:.2e}, mean iterations {iters:.1}");
-    }
+    compare_with_clarabel::<3, 8>(1, 300, 1.0, 0);
+    compare_with_clarabel::<4, 12>(2, 300, 1.0, 0);
+    compare_with_clarabel::<6, 24>(3, 300, 1.0, 0);
 }
 
 #[test]
@@ -367,8 +370,7 @@ fn infeasible_requests_match_clarabel_and_report_the_true_residual() {
 
 #[test]
 fn failed_actuators_stay_put_and_the_others_compensate() {
-    let (worst, _) = compare_with_clarabel::<6, 24>(21, 300, 1.0, 2);
-    println!("feasible 6 x 24 with 2 failed: max |u − u_clarabel| = {worst:.2e}");
+    compare_with_clarabel::<6, 24>(21, 300, 1.0, 2);
     // Four actuators, three moments: one failed at a deflected position, the request is
     // still met by the other three (a square, invertible sub-problem).
     let b = SMatrix::<f64, 3, 4>::new(
