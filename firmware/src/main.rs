@@ -2,7 +2,8 @@
 //!
 //! Round-trips Euler angles through `fdm_core::quaternion::Quaternion` and converts a
 //! geodetic point to ECEF with `fdm_core::earth::Wgs84`, compares with reference values
-//! computed on the host, prints the results over semihosting and exits with status 0
+//! computed on the host, runs fbw's 6.5 Hz notch over a sine at its centre frequency and
+//! one WLS allocation (3 moments, 8 actuators, one failed), prints the results over semihosting and exits with status 0
 //! (1 if a check fails, 101 on panic, 3 on a CPU fault).
 //! The last line printed on success is `firmware-smoke: OK`.
 #![no_std]
@@ -13,8 +14,11 @@ mod rt;
 mod semihosting;
 
 use core::fmt::Write;
+use fbw::allocation::{ActuatorLimits, AllocationStatus, WlsAllocator, WlsSettings};
+use fbw::filters::{Filter, Notch};
 use fdm_core::earth::{Geodetic, Wgs84};
 use fdm_core::quaternion::{EulerAngles, Quaternion};
+use nalgebra::{SMatrix, SVector};
 use semihosting::LineWriter;
 
 /// Largest accepted error of the Euler round trip [rad].
@@ -67,6 +71,44 @@ extern "C" fn firmware_main() -> ! {
         ecef.x, ecef.y, ecef.z
     );
     let _ = writeln!(out, "firmware-smoke: fbw parameter layout v{}", fbw::PARAMETER_LAYOUT_VERSION);
+
+    // fbw: the pre-warped notch nulls its centre frequency at 100 Hz.
+    let mut peak = 0.0_f64;
+    if let Ok(mut notch) = Notch::new(6.5, 0.01) {
+        for k in 0..600 {
+            let x = libm::sin(2.0 * core::f64::consts::PI * 6.5 * 0.01 * k as f64);
+            let y = notch.update(core::hint::black_box(x));
+            if k >= 300 {
+                peak = peak.max(abs(y));
+            }
+        }
+    } else {
+        peak = f64::INFINITY;
+    }
+    ok &= peak < 1e-6;
+    let _ = writeln!(out, "firmware-smoke: fbw notch 6.5 Hz at 100 Hz, residual amplitude {peak:e}");
+
+    // fbw: one allocation, actuator 7 failed, the request within reach.
+    let b = SMatrix::<f64, 3, 8>::from_fn(|j, i| libm::cos(((i + 1) * (j + 1)) as f64 * 0.7));
+    let mut limits = ActuatorLimits::<8>::symmetric(1.0, 100.0);
+    limits.failed[7] = true;
+    limits.position[7] = 0.3;
+    let request = SVector::<f64, 3>::new(0.4, -0.3, 0.2);
+    let allocation = WlsAllocator::new(WlsSettings::uniform(1e-6)).map(|mut allocator| {
+        allocator.allocate(&b, core::hint::black_box(&request), &limits, 0.01)
+    });
+    match allocation {
+        Ok(a) => {
+            let residual = a.unachieved.norm();
+            ok &= a.status == AllocationStatus::Converged && residual < 1e-4 && a.command[7] == 0.3;
+            let _ = writeln!(
+                out,
+                "firmware-smoke: fbw allocation 3 x 8, {:?} in {} iterations, |v - B u| = {residual:e}",
+                a.status, a.iterations
+            );
+        }
+        Err(_) => ok = false,
+    }
 
     if ok {
         let _ = writeln!(out, "firmware-smoke: OK");
