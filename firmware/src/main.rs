@@ -86,7 +86,10 @@ extern "C" fn firmware_main() -> ! {
         peak = f64::INFINITY;
     }
     ok &= peak < 1e-6;
-    let _ = writeln!(out, "firmware-smoke: fbw notch 6.5 Hz at 100 Hz, residual amplitude {peak:e}");
+    let _ = writeln!(
+        out,
+        "firmware-smoke: fbw notch 6.5 Hz at 100 Hz, residual amplitude {peak:e}"
+    );
 
     // fbw: one allocation, actuator 7 failed, the request within reach.
     let b = SMatrix::<f64, 3, 8>::from_fn(|j, i| libm::cos(((i + 1) * (j + 1)) as f64 * 0.7));
