@@ -478,6 +478,28 @@ fn a_non_finite_request_axis_is_ignored_and_flagged() {
 }
 
 #[test]
+fn overflow_ends_in_the_degenerate_status_with_bounded_commands() {
+    let b = SMatrix::<f64, 2, 3>::repeat(1e300);
+    let limits = ActuatorLimits::<3>::symmetric(1.0, 10.0);
+    let mut allocator = WlsAllocator::new(WlsSettings::uniform(1e-3)).unwrap();
+    let out = allocator.allocate(&b, &SVector::<f64, 2>::new(1e300, -1e300), &limits, DT_S);
+    assert_eq!(out.status, AllocationStatus::Degenerate);
+    assert!(out.command.iter().all(|u| u.is_finite() && u.abs() <= 0.1));
+    // Negative rate and dt: no rate window, position limits only.
+    let b = SMatrix::<f64, 1, 1>::new(1.0);
+    let mut limits = ActuatorLimits::<1>::symmetric(1.0, -10.0);
+    let out = allocator_1().allocate(&b, &SVector::<f64, 1>::new(0.5), &limits, -DT_S);
+    assert!((out.command[0] - 0.5).abs() < 1e-3);
+    limits.rate_max_per_s[0] = f64::INFINITY;
+    let out = allocator_1().allocate(&b, &SVector::<f64, 1>::new(0.5), &limits, 0.0);
+    assert!((out.command[0] - 0.5).abs() < 1e-3); // ∞ · 0: no window
+}
+
+fn allocator_1() -> WlsAllocator<1, 1> {
+    WlsAllocator::new(WlsSettings::uniform(1e-6)).unwrap()
+}
+
+#[test]
 fn invalid_settings_are_refused() {
     assert!(WlsAllocator::<3, 4>::new(WlsSettings::uniform(0.0)).is_err());
     assert!(WlsAllocator::<3, 4>::new(WlsSettings::uniform(f64::NAN)).is_err());
@@ -543,8 +565,10 @@ proptest! {
                 if usable {
                     prop_assert!(u >= lo && u <= hi, "actuator {}: {} outside [{}, {}]", i, u, lo, hi);
                     let p = limits.position[i];
-                    let step = limits.rate_max_per_s[i] * dt;
-                    if p.is_finite() && step >= 0.0 && dt.is_finite() && p - step <= hi && p + step >= lo {
+                    let rate = limits.rate_max_per_s[i];
+                    let step = rate * dt;
+                    let window = p.is_finite() && rate >= 0.0 && dt >= 0.0 && dt.is_finite() && step >= 0.0;
+                    if window && p - step <= hi && p + step >= lo {
                         prop_assert!(u >= p - step && u <= p + step, "actuator {}: {} off the rate window {} ± {}", i, u, p, step);
                     }
                 }

@@ -143,8 +143,9 @@ impl<const N: usize> ActuatorLimits<N> {
             return None;
         }
         let pos = self.position[i];
-        let step = self.rate_max_per_s[i] * dt_s;
-        if pos.is_finite() && step >= 0.0 && dt_s.is_finite() {
+        let rate = self.rate_max_per_s[i];
+        let step = rate * dt_s; // NaN for ∞ · 0: no window
+        if pos.is_finite() && rate >= 0.0 && dt_s >= 0.0 && dt_s.is_finite() && step >= 0.0 {
             let lo = (pos - step).max(pmin);
             let hi = (pos + step).min(pmax);
             if lo <= hi {
@@ -165,8 +166,8 @@ pub enum AllocationStatus {
     /// The iteration cap was reached: the commands are feasible, the cost lower than at
     /// the start, but not necessarily optimal.
     IterationCap,
-    /// The subproblem could not be solved in floating point (overflow); the commands are
-    /// the last feasible iterate.
+    /// The subproblem or the multipliers overflowed in floating point (values near
+    /// `f64::MAX`); the commands are the last feasible iterate.
     Degenerate,
 }
 
@@ -456,6 +457,7 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
             }
             let mut most_negative = 0.0_f64;
             let mut release: Option<usize> = None;
+            let mut overflow = false;
             for i in 0..N {
                 if !(movable[i] && side[i] != 0) {
                     continue;
@@ -469,14 +471,19 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                     scale += wv2 * b[(j, i)].abs() * magnitude[j];
                 }
                 let lambda = if side[i] < 0 { g } else { -g };
-                if !lambda.is_finite() {
-                    continue;
+                if !(lambda.is_finite() && scale.is_finite()) {
+                    overflow = true;
+                    break;
                 }
                 let tolerance = MULTIPLIER_TOLERANCE * scale + f64::MIN_POSITIVE;
                 if lambda < -tolerance && lambda < most_negative {
                     most_negative = lambda;
                     release = Some(i);
                 }
+            }
+            if overflow {
+                status = AllocationStatus::Degenerate;
+                break;
             }
             match release {
                 Some(i) => side[i] = 0,
