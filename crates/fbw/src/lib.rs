@@ -71,10 +71,17 @@
 //! ```
 #![cfg_attr(not(feature = "std"), no_std)]
 #![deny(missing_docs)]
+// `!(x > 0.0)` is the NaN-rejecting check of parameters; index loops mirror the algebra.
+#![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
 
 pub mod allocation;
+pub mod attitude_level;
+pub mod effectiveness;
 mod error;
 pub mod filters;
+pub mod inner_loop;
+pub mod rate_level;
+pub mod reference_model;
 
 pub use error::FbwError;
 

@@ -203,6 +203,9 @@ pub struct AircraftFile {
     pub rotors: Vec<RotorFile>,
     /// Landing gear.
     pub landing_gear: Option<GearFile>,
+    /// Fly-by-wire gains and limits ([`crate::fbw_config`]; defaults when absent).
+    #[serde(default)]
+    pub fbw: Option<crate::fbw_config::FbwFile>,
 }
 
 /// `[airframe]`.

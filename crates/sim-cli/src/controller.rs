@@ -30,6 +30,9 @@ pub struct PilotInput {
     pub actuators: Commands,
     /// Named autopilot set-points (`autopilot.<name>` channels, units in the names).
     pub autopilot: Vec<(String, f64)>,
+    /// Actuator health as the motor controllers' and servos' monitors report it: the
+    /// failures in force at this tick (a controller may use or ignore it).
+    pub actuator_health: fdm_core::tiltrotor::Faults,
 }
 
 impl PilotInput {
@@ -49,6 +52,9 @@ pub struct ControllerSetup<'a> {
     pub aircraft: &'a Aircraft,
     /// The commands of the initial condition (the trim, or idle on the ground).
     pub initial_commands: Commands,
+    /// The attitude of the initial condition (the trimmed attitude a controller engages
+    /// at, as a pilot knows it from the trim sheet).
+    pub initial_attitude: fdm_core::quaternion::EulerAngles,
     /// The controller's sample period \[s\].
     pub period_s: f64,
 }

@@ -21,6 +21,8 @@ pub mod controller;
 pub mod criteria;
 pub mod envelope;
 pub mod error;
+pub mod fbw_config;
+pub mod fbw_controller;
 pub mod linear_model;
 pub mod log_mcap;
 pub mod output;

@@ -59,6 +59,11 @@ pub struct RunArgs {
 pub fn controller_for(s: &Scenario) -> Result<Box<dyn Controller + Send>> {
     match s.controller_kind.as_str() {
         "open_loop" => Ok(Box::new(OpenLoop)),
+        "fbw" => Ok(Box::new(crate::fbw_controller::FbwController::new(
+            &s.aircraft,
+            s.controller_mode,
+            s.plant_step_s * s.controller_steps as f64,
+        )?)),
         other => Err(Error::config(
             &s.path,
             "controller.kind",

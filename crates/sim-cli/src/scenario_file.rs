@@ -13,7 +13,8 @@
 //!                    # climb_mps, tilt_deg (absent = free), bank_deg or turn_rate_degps;
 //! altitude_m = 100.0 # both: heading_deg
 //! [plant]            # step_s = 0.001, integrator = "rk4" | "euler"
-//! [controller]       # kind = "open_loop", rate_hz = 100, delay = false
+//! [controller]       # kind = "open_loop" or "fbw", rate_hz = 100, delay = false,
+//!                    # mode = "attitude" or "rate" (fbw: crate::fbw_controller)
 //! [logging]          # rate_hz = 100, forces = true, frames = true
 //! [wind]             # steady_ned_mps; [wind.shear] w20_ned_mps, category_c;
 //!                    # [[wind.gust]] start_s, amplitude_ned_mps, length_m | rise_time_s,
@@ -221,12 +222,14 @@ impl Default for PlantFile {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ControllerFile {
-    /// The controller: `open_loop`.
+    /// The controller: `open_loop` or `fbw`.
     pub kind: String,
     /// Its rate \[Hz\].
     pub rate_hz: f64,
     /// One-tick computation delay.
     pub delay: bool,
+    /// FBW only: `attitude` (default) or `rate`.
+    pub mode: Option<String>,
 }
 
 impl Default for ControllerFile {
@@ -235,6 +238,7 @@ impl Default for ControllerFile {
             kind: "open_loop".into(),
             rate_hz: 100.0,
             delay: false,
+            mode: None,
         }
     }
 }
@@ -531,6 +535,8 @@ pub struct Scenario {
     pub integrator: Integrator,
     /// Controller name.
     pub controller_kind: String,
+    /// FBW mode (`controller.mode`).
+    pub controller_mode: fbw::inner_loop::InnerMode,
     /// Plant steps per controller tick.
     pub controller_steps: u64,
     /// One-tick computation delay.
@@ -674,14 +680,36 @@ fn build(path: &Path, text: &str, f: ScenarioFile) -> Result<Scenario> {
         ));
     }
     let controller_steps = whole_steps(path, "controller.rate_hz", f.controller.rate_hz, h)?;
-    if f.controller.kind != "open_loop" {
-        return Err(cfg(
-            "controller.kind",
-            format!(
-                "unknown controller {:?}: expected \"open_loop\"",
-                f.controller.kind
-            ),
-        ));
+    let controller_mode = match (f.controller.kind.as_str(), f.controller.mode.as_deref()) {
+        ("open_loop", None) => fbw::inner_loop::InnerMode::Attitude,
+        ("open_loop", Some(_)) => {
+            return Err(cfg(
+                "controller.mode",
+                "only the fbw controller has modes".into(),
+            ));
+        }
+        ("fbw", None | Some("attitude")) => fbw::inner_loop::InnerMode::Attitude,
+        ("fbw", Some("rate")) => fbw::inner_loop::InnerMode::Rate,
+        ("fbw", Some(other)) => {
+            return Err(cfg(
+                "controller.mode",
+                format!("unknown mode {other:?}: expected \"attitude\" or \"rate\""),
+            ));
+        }
+        (other, _) => {
+            return Err(cfg(
+                "controller.kind",
+                format!("unknown controller {other:?}: expected \"open_loop\" or \"fbw\""),
+            ));
+        }
+    };
+    if f.controller.kind == "fbw" {
+        // The aircraft's FBW data must build (errors name the aircraft file and key).
+        crate::fbw_controller::FbwController::new(
+            &aircraft,
+            controller_mode,
+            h * controller_steps as f64,
+        )?;
     }
     let log_steps = whole_steps(path, "logging.rate_hz", f.logging.rate_hz, h)?;
 
@@ -831,6 +859,7 @@ fn build(path: &Path, text: &str, f: ScenarioFile) -> Result<Scenario> {
         plant_step_s: h,
         integrator,
         controller_kind: f.controller.kind.clone(),
+        controller_mode,
         controller_steps,
         controller_delay: f.controller.delay,
         log_steps,

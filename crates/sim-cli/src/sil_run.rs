@@ -585,6 +585,9 @@ pub fn run(
     controller.reset(&ControllerSetup {
         aircraft: a,
         initial_commands: commands0,
+        initial_attitude: FlightCondition::evaluate(env, &state0.body, &Vector3::zeros())
+            .q_nb
+            .to_euler(),
         period_s: h * s.controller_steps as f64,
     });
 
@@ -662,6 +665,7 @@ pub fn run(
         // 4. Controller.
         if tick {
             pilot_input(s, &commands0, t, &mut pilot);
+            pilot.actuator_health = faults;
             let cmd = controller.step(t, sensors.latest(), &pilot);
             let next = if s.controller_delay {
                 std::mem::replace(&mut pending, cmd)

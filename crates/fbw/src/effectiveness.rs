@@ -1,0 +1,357 @@
+//! The on-board control-effectiveness model: forces and moments of the propellers and
+//! surfaces at the current operating point, and their derivatives in every actuator
+//! (METHODS §3.1–3.2 [B 4.1, 5.1–5.5], generalized to any tilt axis).
+//!
+//! # Actuators and virtual controls
+//! Actuator vector `u` ([`ACTUATORS`] long): rotor speeds n_i \[rev/s\] at
+//! `0..MAX_ENGINES`, tilts δ_i \[rad\] at [`TILT_OFFSET`]`..`, surface deflections
+//! \[rad\] at [`SURFACE_OFFSET`]`..`; unused slots have zero columns. Virtual controls
+//! `v` ([`VIRTUAL_CONTROLS`]): moment about the CG (L, M, N) \[N·m\] and the body force
+//! components X, Z \[N\], body axes.
+//!
+//! # Engines
+//! Engine i tilts by δ about the unit axis `a_i` through its pivot `p_i`; at δ = 0 its
+//! thrust axis is `x0_i` and its hub sits at `p_i + l0_i`. With `R(δ)` the rotation about
+//! `a_i`, `x = R x0`, hub `h = p + R l0`, and `∂(R w)/∂δ = a × (R w)`. The propeller
+//! coefficients are quadratics in the advance ratio `J = v_ax / (n D)`,
+//! `v_ax = V (x · e_x)` (the pitot airspeed along body x projected on the thrust axis):
+//!
+//! ```text
+//! T = ρ D⁴ n² c_T(J),   Q = ρ D⁵ n² c_P(J) / (2π)
+//! ∂T/∂n = ρ D⁴ n (2 c_T − J c_T'),   ∂T/∂v_ax = ρ D³ n c_T'          (Q alike, D⁵/2π)
+//! F = T x,   M = (h − c) × F − s Q x                (s = +1 clockwise seen along x)
+//! ∂F/∂n = T_n x,   ∂F/∂δ = T_v (∂v_ax/∂δ) x + T (a × x)
+//! ∂M/∂n = (h − c) × ∂F/∂n − s Q_n x
+//! ∂M/∂δ = (a × (h − p)) × F + (h − c) × ∂F/∂δ − s (Q_v (∂v_ax/∂δ) x + Q (a × x))
+//! ```
+//! with `c` the CG. J is clamped to the range the coefficients were fitted on, and n to
+//! at least [`MIN_SPEED_FOR_ADVANCE_RATIO_REVPS`] inside J.
+//!
+//! # Surfaces
+//! `M_j = q̂ S (b c_l,j, c̄ c_m,j, b c_n,j) δ_j`, `Z_j = −q̂ S c_L,j δ_j` [B 4.1] with the
+//! dynamic pressure `q̂ = ½ ρ max(V_m² − R, 0) · w(V_m)` corrected for the pitot noise
+//! variance R [B 4.4] and faded by `w` from 0 below the minimum usable airspeed to 1 a
+//! fade width above it [B 4.5] (the caller computes `w`,
+//! [`crate::allocation::minimum_surface_airspeed_mps`]); surfaces with zero effectiveness
+//! are then held at their preferred position by the allocator's secondary objective.
+use nalgebra::{SMatrix, SVector, Vector3};
+
+/// Most engines the FBW handles.
+pub const MAX_ENGINES: usize = 8;
+/// Most control surfaces the FBW handles.
+pub const MAX_SURFACES: usize = 8;
+/// Offset of the tilts in the actuator vector.
+pub const TILT_OFFSET: usize = MAX_ENGINES;
+/// Offset of the surfaces in the actuator vector.
+pub const SURFACE_OFFSET: usize = 2 * MAX_ENGINES;
+/// Length of the actuator vector.
+pub const ACTUATORS: usize = 2 * MAX_ENGINES + MAX_SURFACES;
+/// Virtual controls: L, M, N, X, Z.
+pub const VIRTUAL_CONTROLS: usize = 5;
+/// Smallest speed used to form the advance ratio \[rev/s\].
+pub const MIN_SPEED_FOR_ADVANCE_RATIO_REVPS: f64 = 1.0;
+
+/// Effectiveness matrix `∂v/∂u`.
+pub type Effectiveness = SMatrix<f64, VIRTUAL_CONTROLS, ACTUATORS>;
+/// Virtual-control vector (L, M, N, X, Z).
+pub type VirtualControls = SVector<f64, VIRTUAL_CONTROLS>;
+/// Actuator vector.
+pub type ActuatorVector = SVector<f64, ACTUATORS>;
+
+/// One engine of the on-board model (module header).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EngineModel {
+    /// Tilt pivot, body axes \[m\].
+    pub pivot_b_m: Vector3<f64>,
+    /// Hub from the pivot at zero tilt, body axes \[m\].
+    pub pylon_b_m: Vector3<f64>,
+    /// Unit tilt axis, body axes.
+    pub tilt_axis_b: Vector3<f64>,
+    /// Unit thrust axis at zero tilt, body axes.
+    pub thrust_axis_b: Vector3<f64>,
+    /// Diameter \[m\].
+    pub diameter_m: f64,
+    /// `c_T(J) = c₀ + c₁ J + c₂ J²`.
+    pub thrust_coefficients: [f64; 3],
+    /// `c_P(J) = c₀ + c₁ J + c₂ J²`.
+    pub power_coefficients: [f64; 3],
+    /// Largest advance ratio of the fit.
+    pub advance_ratio_max: f64,
+    /// Spin sign s (+1 clockwise seen along the thrust axis).
+    pub spin_sign: f64,
+    /// Speed limits \[rev/s\].
+    pub speed_min_revps: f64,
+    /// Speed limits \[rev/s\].
+    pub speed_max_revps: f64,
+    /// Speed-command rate limit \[rev/s²\] (+∞: none).
+    pub speed_rate_revps2: f64,
+    /// Tilt limits \[rad\].
+    pub tilt_min_rad: f64,
+    /// Tilt limits \[rad\].
+    pub tilt_max_rad: f64,
+    /// Tilt rate limit \[rad/s\].
+    pub tilt_rate_radps: f64,
+}
+
+/// One surface of the on-board model (module header).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SurfaceModel {
+    /// `(c_l, c_m, c_n)` per radian.
+    pub moment_coefficients_per_rad: Vector3<f64>,
+    /// `c_L` per radian.
+    pub lift_per_rad: f64,
+    /// Deflection limits \[rad\].
+    pub min_rad: f64,
+    /// Deflection limits \[rad\].
+    pub max_rad: f64,
+    /// Rate limit \[rad/s\].
+    pub rate_radps: f64,
+}
+
+/// The vehicle as the FBW knows it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VehicleModel {
+    /// Engines; the first `engine_count` are used.
+    pub engines: [EngineModel; MAX_ENGINES],
+    /// Number of engines.
+    pub engine_count: usize,
+    /// Surfaces; the first `surface_count` are used.
+    pub surfaces: [SurfaceModel; MAX_SURFACES],
+    /// Number of surfaces.
+    pub surface_count: usize,
+    /// CG, body axes \[m\].
+    pub cg_b_m: Vector3<f64>,
+    /// Wing reference area \[m²\].
+    pub reference_area_m2: f64,
+    /// Span \[m\].
+    pub span_m: f64,
+    /// Mean chord \[m\].
+    pub chord_m: f64,
+    /// Air density assumed \[kg/m³\].
+    pub density_kgpm3: f64,
+}
+
+/// The operating point of [`VehicleModel::evaluate`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OperatingPoint {
+    /// Actuator positions (rotor speeds, tilts, surfaces).
+    pub actuators: ActuatorVector,
+    /// Airspeed along body x for the propellers \[m/s\] (≥ 0).
+    pub airspeed_mps: f64,
+    /// Corrected and faded surface dynamic pressure `q̂` \[Pa\].
+    pub surface_dynamic_pressure_pa: f64,
+}
+
+fn quadratic(c: &[f64; 3], j: f64) -> (f64, f64) {
+    (c[0] + (c[1] + c[2] * j) * j, c[1] + 2.0 * c[2] * j)
+}
+
+/// `R(a, δ) w` by Rodrigues' formula.
+fn rotate(a: &Vector3<f64>, angle_rad: f64, w: &Vector3<f64>) -> Vector3<f64> {
+    let (s, c) = libm::sincos(angle_rad);
+    w * c + a.cross(w) * s + a * (a.dot(w) * (1.0 - c))
+}
+
+impl VehicleModel {
+    /// The virtual controls at `op`, with the effectiveness `∂v/∂u` written into `b`
+    /// (module header). Non-finite operating values give non-finite columns, which the
+    /// allocator excludes.
+    pub fn evaluate(&self, op: &OperatingPoint, b: &mut Effectiveness) -> VirtualControls {
+        b.fill(0.0);
+        let mut v = VirtualControls::zeros();
+        let rho = self.density_kgpm3;
+        let airspeed = op.airspeed_mps.max(0.0);
+        for (i, e) in self
+            .engines
+            .iter()
+            .enumerate()
+            .take(self.engine_count.min(MAX_ENGINES))
+        {
+            let n = op.actuators[i].max(0.0);
+            let tilt = op.actuators[TILT_OFFSET + i];
+            let x = rotate(&e.tilt_axis_b, tilt, &e.thrust_axis_b);
+            let dx = e.tilt_axis_b.cross(&x);
+            let l = rotate(&e.tilt_axis_b, tilt, &e.pylon_b_m);
+            let dl = e.tilt_axis_b.cross(&l);
+            let arm = e.pivot_b_m + l - self.cg_b_m;
+            let d = e.diameter_m;
+            let v_ax = airspeed * x[0];
+            let dv_ax = airspeed * dx[0];
+            let n_j = n.max(MIN_SPEED_FOR_ADVANCE_RATIO_REVPS);
+            let j_raw = v_ax / (n_j * d);
+            let j = j_raw.max(0.0).min(e.advance_ratio_max);
+            let in_range = j == j_raw;
+            let (ct, dct) = quadratic(&e.thrust_coefficients, j);
+            let (cp, dcp) = quadratic(&e.power_coefficients, j);
+            let (dct, dcp) = if in_range { (dct, dcp) } else { (0.0, 0.0) };
+            let d4 = rho * d * d * d * d;
+            let d5 = d4 * d / (2.0 * core::f64::consts::PI);
+            let thrust = d4 * n * n * ct;
+            let torque = d5 * n * n * cp;
+            let (thrust_n, thrust_v, torque_n, torque_v) = if n >= MIN_SPEED_FOR_ADVANCE_RATIO_REVPS
+            {
+                (
+                    d4 * n * (2.0 * ct - j * dct),
+                    d4 * n * dct / d,
+                    d5 * n * (2.0 * cp - j * dcp),
+                    d5 * n * dcp / d,
+                )
+            } else {
+                (2.0 * d4 * n * ct, 0.0, 2.0 * d5 * n * cp, 0.0)
+            };
+            let s = e.spin_sign;
+            let force = x * thrust;
+            let moment = arm.cross(&force) - x * (s * torque);
+            let force_n = x * thrust_n;
+            let moment_n = arm.cross(&force_n) - x * (s * torque_n);
+            let force_d = x * (thrust_v * dv_ax) + dx * thrust;
+            let moment_d =
+                dl.cross(&force) + arm.cross(&force_d) - (x * (torque_v * dv_ax) + dx * torque) * s;
+            v += stack(&moment, &force);
+            b.set_column(i, &stack(&moment_n, &force_n));
+            b.set_column(TILT_OFFSET + i, &stack(&moment_d, &force_d));
+        }
+        let q = op.surface_dynamic_pressure_pa;
+        let qs = q * self.reference_area_m2;
+        for (j, sf) in self
+            .surfaces
+            .iter()
+            .enumerate()
+            .take(self.surface_count.min(MAX_SURFACES))
+        {
+            let c = &sf.moment_coefficients_per_rad;
+            let column = VirtualControls::new(
+                qs * self.span_m * c[0],
+                qs * self.chord_m * c[1],
+                qs * self.span_m * c[2],
+                0.0,
+                -qs * sf.lift_per_rad,
+            );
+            let delta = op.actuators[SURFACE_OFFSET + j];
+            v += column * delta;
+            b.set_column(SURFACE_OFFSET + j, &column);
+        }
+        v
+    }
+}
+
+fn stack(moment: &Vector3<f64>, force: &Vector3<f64>) -> VirtualControls {
+    VirtualControls::new(moment[0], moment[1], moment[2], force[0], force[2])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn engine() -> EngineModel {
+        EngineModel {
+            pivot_b_m: Vector3::new(0.5, -0.4, -0.05),
+            pylon_b_m: Vector3::new(0.12, 0.0, 0.0),
+            tilt_axis_b: Vector3::new(0.0, 1.0, 0.0),
+            thrust_axis_b: Vector3::new(1.0, 0.0, 0.0),
+            diameter_m: 0.5,
+            thrust_coefficients: [0.1, -0.17, 0.01],
+            power_coefficients: [0.045, 0.0, -0.11],
+            advance_ratio_max: 0.7,
+            spin_sign: 1.0,
+            speed_min_revps: 5.0,
+            speed_max_revps: 100.0,
+            speed_rate_revps2: f64::INFINITY,
+            tilt_min_rad: -0.1,
+            tilt_max_rad: 1.7,
+            tilt_rate_radps: 0.5,
+        }
+    }
+
+    fn model() -> VehicleModel {
+        let mut m = VehicleModel {
+            engines: [engine(); MAX_ENGINES],
+            engine_count: 2,
+            surfaces: [SurfaceModel {
+                moment_coefficients_per_rad: Vector3::new(0.14, -0.02, -0.01),
+                lift_per_rad: 0.3,
+                min_rad: -0.4,
+                max_rad: 0.4,
+                rate_radps: 7.0,
+            }; MAX_SURFACES],
+            surface_count: 1,
+            cg_b_m: Vector3::new(0.01, 0.0, 0.02),
+            reference_area_m2: 1.4,
+            span_m: 3.8,
+            chord_m: 0.38,
+            density_kgpm3: 1.225,
+        };
+        m.engines[1].pivot_b_m = Vector3::new(-1.1, 0.4, -0.05);
+        m.engines[1].tilt_axis_b = Vector3::new(0.1, 0.99, 0.0).normalize();
+        m.engines[1].spin_sign = -1.0;
+        m
+    }
+
+    #[test]
+    fn derivatives_match_central_differences() {
+        let m = model();
+        let mut u = ActuatorVector::zeros();
+        u[0] = 70.0;
+        u[1] = 55.0;
+        u[TILT_OFFSET] = 0.9;
+        u[TILT_OFFSET + 1] = 0.4;
+        u[SURFACE_OFFSET] = 0.05;
+        let op = OperatingPoint {
+            actuators: u,
+            airspeed_mps: 12.0,
+            surface_dynamic_pressure_pa: 80.0,
+        };
+        let mut b = Effectiveness::zeros();
+        let v0 = m.evaluate(&op, &mut b);
+        let mut scratch = Effectiveness::zeros();
+        for k in [0, 1, TILT_OFFSET, TILT_OFFSET + 1, SURFACE_OFFSET] {
+            let h = 1e-5 * (1.0 + u[k].abs());
+            let mut plus = op;
+            plus.actuators[k] += h;
+            let mut minus = op;
+            minus.actuators[k] -= h;
+            let fd =
+                (m.evaluate(&plus, &mut scratch) - m.evaluate(&minus, &mut scratch)) / (2.0 * h);
+            for r in 0..VIRTUAL_CONTROLS {
+                let scale = 1.0 + b.column(k).abs().max();
+                assert!(
+                    (fd[r] - b[(r, k)]).abs() < 1e-6 * scale,
+                    "u{k} row {r}: {} vs {}",
+                    fd[r],
+                    b[(r, k)]
+                );
+            }
+        }
+        // Hover-like thrust is mostly along −z at δ = 0.9 rad … and finite.
+        assert!(v0.iter().all(|x| x.is_finite()));
+    }
+
+    #[test]
+    fn a_cw_rotor_at_hover_tilt_yaws_the_airframe_right_and_lifts() {
+        // Tilt π/2 about y puts the thrust axis x along −z; spinning clockwise seen along
+        // x (s = +1), the reaction −s Q x = +Q e_z is a nose-right yaw moment, and the
+        // thrust a force along −z.
+        let mut m = model();
+        m.engines[0].pivot_b_m = Vector3::zeros();
+        m.engines[0].pylon_b_m = Vector3::zeros();
+        m.cg_b_m = Vector3::zeros();
+        m.engine_count = 1;
+        m.surface_count = 0;
+        let mut u = ActuatorVector::zeros();
+        u[0] = 60.0;
+        u[TILT_OFFSET] = core::f64::consts::FRAC_PI_2;
+        let mut b = Effectiveness::zeros();
+        let v = m.evaluate(
+            &OperatingPoint {
+                actuators: u,
+                airspeed_mps: 0.0,
+                surface_dynamic_pressure_pa: 0.0,
+            },
+            &mut b,
+        );
+        let q = 1.225 * 0.5f64.powi(5) / (2.0 * core::f64::consts::PI) * 3600.0 * 0.045;
+        assert!((v[2] - q).abs() < 1e-9 * q, "{} vs {q}", v[2]);
+        let t = 1.225 * 0.5f64.powi(4) * 3600.0 * 0.1;
+        assert!((v[4] + t).abs() < 1e-9 * t);
+    }
+}

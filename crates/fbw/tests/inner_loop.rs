@@ -1,0 +1,217 @@
+//! The inner loop on a synthetic quad tilt-rotor: random and non-finite sensor and pilot
+//! inputs never give non-finite or out-of-limit commands (property test), and a roll-rate
+//! request produces a roll moment of the right sign.
+use fbw::attitude_level::AttitudeLevelParams;
+use fbw::effectiveness::{
+    ActuatorVector, EngineModel, SurfaceModel, VehicleModel, ACTUATORS, MAX_ENGINES, MAX_SURFACES,
+    SURFACE_OFFSET, TILT_OFFSET,
+};
+use fbw::inner_loop::{
+    AllocationParams, DampingParams, InnerLoop, InnerLoopInput, InnerLoopParams, InnerMode,
+    SurfaceScheduleParams,
+};
+use fbw::rate_level::RateLevelParams;
+use fbw::reference_model::ReferenceModelParams;
+use nalgebra::{Matrix3, Vector3};
+use proptest::prelude::*;
+
+fn params() -> InnerLoopParams {
+    let engine = |x: f64, y: f64, spin: f64| EngineModel {
+        pivot_b_m: Vector3::new(x, y, -0.05),
+        pylon_b_m: Vector3::new(0.1, 0.0, 0.0),
+        tilt_axis_b: Vector3::y(),
+        thrust_axis_b: Vector3::x(),
+        diameter_m: 0.5,
+        thrust_coefficients: [0.1, -0.175, 0.0],
+        power_coefficients: [0.045, 0.0, -0.12],
+        advance_ratio_max: 0.66,
+        spin_sign: spin,
+        speed_min_revps: 9.0,
+        speed_max_revps: 95.0,
+        speed_rate_revps2: f64::INFINITY,
+        tilt_min_rad: -0.09,
+        tilt_max_rad: 1.66,
+        tilt_rate_radps: 0.52,
+    };
+    let mut engines = [engine(0.0, 0.0, 1.0); MAX_ENGINES];
+    engines[0] = engine(0.5, -0.5, 1.0);
+    engines[1] = engine(0.5, 0.5, -1.0);
+    engines[2] = engine(-0.5, -0.5, -1.0);
+    engines[3] = engine(-0.5, 0.5, 1.0);
+    let surface = SurfaceModel {
+        moment_coefficients_per_rad: Vector3::new(0.14, -0.02, 0.0),
+        lift_per_rad: 0.3,
+        min_rad: -0.44,
+        max_rad: 0.44,
+        rate_radps: 7.0,
+    };
+    let mut surfaces = [surface; MAX_SURFACES];
+    surfaces[1].moment_coefficients_per_rad[0] = -0.14;
+    let reference = ReferenceModelParams {
+        natural_frequency_radps: 20.0,
+        damping_ratio: 1.0,
+        command_limit: 1.6,
+    };
+    InnerLoopParams {
+        vehicle: VehicleModel {
+            engines,
+            engine_count: 4,
+            surfaces,
+            surface_count: 2,
+            cg_b_m: Vector3::zeros(),
+            reference_area_m2: 1.0,
+            span_m: 3.0,
+            chord_m: 0.33,
+            density_kgpm3: 1.225,
+        },
+        rate: RateLevelParams {
+            inertia_kgm2: Matrix3::from_diagonal(&Vector3::new(2.0, 2.5, 4.0)),
+            reference: [reference; 3],
+            kp_per_s: [10.0; 3],
+            ki_per_s2: [20.0; 3],
+            integrator_limit_radps2: [2.0; 3],
+            actuator_lag_s: 0.05,
+        },
+        attitude: AttitudeLevelParams {
+            reference: [ReferenceModelParams {
+                natural_frequency_radps: 8.4,
+                ..reference
+            }; 3],
+            kp_per_s: [3.0; 2],
+            ki_per_s2: [0.5; 2],
+            integrator_limit_radps: [0.2; 2],
+            turn_coordination_speed_mps: 15.0,
+            rate_loop_lag_s: 0.08,
+        },
+        allocation: AllocationParams {
+            virtual_weights: [1.0, 1.0, 1.0, 0.3, 0.3],
+            speed_weight_per_revps: 0.006,
+            tilt_weight_per_rad: 1.1,
+            surface_weight_per_rad: 1.1,
+            gamma: 1e-3,
+            max_iterations: 40,
+        },
+        surfaces: SurfaceScheduleParams {
+            pitot_noise_variance_m2ps2: 0.48,
+            min_airspeed_mps: 5.0,
+            fade_width_mps: 3.0,
+        },
+        damping: DampingParams {
+            coefficients: [-0.5, -12.0, -0.1],
+            fraction: 0.8,
+        },
+    }
+}
+
+fn hover_actuators() -> ActuatorVector {
+    let mut u = ActuatorVector::zeros();
+    for i in 0..4 {
+        u[i] = 60.0;
+        u[TILT_OFFSET + i] = core::f64::consts::FRAC_PI_2;
+    }
+    u
+}
+
+fn input(mode: InnerMode) -> InnerLoopInput {
+    InnerLoopInput {
+        mode,
+        command: Vector3::zeros(),
+        omega_b_radps: Vector3::zeros(),
+        attitude_rad: [0.0; 2],
+        airspeed_mps: 0.0,
+        force_request_n: [0.0, -100.0],
+        preferred_tilt_rad: [core::f64::consts::FRAC_PI_2; MAX_ENGINES],
+        failed: [false; ACTUATORS],
+    }
+}
+
+fn check_limits(p: &InnerLoopParams, out: &fbw::inner_loop::InnerLoopOutput) {
+    for (i, e) in p
+        .vehicle
+        .engines
+        .iter()
+        .enumerate()
+        .take(p.vehicle.engine_count)
+    {
+        let n = out.speed_cmd_revps[i];
+        let d = out.tilt_cmd_rad[i];
+        assert!(
+            n.is_finite() && n >= e.speed_min_revps && n <= e.speed_max_revps,
+            "n {n}"
+        );
+        assert!(
+            d.is_finite() && d >= e.tilt_min_rad && d <= e.tilt_max_rad,
+            "tilt {d}"
+        );
+    }
+    for (j, s) in p
+        .vehicle
+        .surfaces
+        .iter()
+        .enumerate()
+        .take(p.vehicle.surface_count)
+    {
+        let x = out.surface_cmd_rad[j];
+        assert!(
+            x.is_finite() && x >= s.min_rad && x <= s.max_rad,
+            "surface {x}"
+        );
+    }
+    assert!(out.request.iter().take(3).all(|m| m.is_finite()));
+}
+
+#[test]
+fn a_roll_rate_command_asks_for_and_gets_a_positive_roll_moment() {
+    let p = params();
+    let mut lp = InnerLoop::new(p, 0.01).unwrap();
+    lp.reset(&hover_actuators(), &Vector3::zeros(), [0.0; 2], 0.0);
+    let mut i = input(InnerMode::Rate);
+    i.command = Vector3::new(0.3, 0.0, 0.0);
+    let out = lp.step(&i);
+    assert!(out.request[0] > 0.0 && out.achieved[0] > 0.0);
+    // Right rotors slow down, left ones speed up (positive roll = right wing down).
+    assert!(out.speed_cmd_revps[0] > out.speed_cmd_revps[1]);
+    check_limits(&p, &out);
+}
+
+fn maybe_nan(x: f64, nan: bool) -> f64 {
+    if nan {
+        f64::NAN
+    } else {
+        x
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+    #[test]
+    fn any_inputs_give_finite_commands_within_the_limits(
+        steps in prop::collection::vec(
+            (prop::array::uniform3(-50.0..50.0f64), prop::array::uniform3(-20.0..20.0f64),
+             prop::array::uniform2(-4.0..4.0f64), -10.0..100.0f64, any::<u16>(), any::<bool>(),
+             -1000.0..1000.0f64, any::<u8>()),
+            1..25),
+    ) {
+        let p = params();
+        let mut lp = InnerLoop::new(p, 0.01).unwrap();
+        lp.reset(&hover_actuators(), &Vector3::zeros(), [0.0; 2], 0.0);
+        for (cmd, omega, att, v, nan_mask, rate_mode, fz, failed) in steps {
+            let mut i = input(if rate_mode { InnerMode::Rate } else { InnerMode::Attitude });
+            let m = |k: u16| nan_mask & (1 << k) != 0;
+            i.command = Vector3::new(maybe_nan(cmd[0], m(0)), maybe_nan(cmd[1], m(1)), maybe_nan(cmd[2], m(2)));
+            i.omega_b_radps = Vector3::new(maybe_nan(omega[0], m(3)), maybe_nan(omega[1], m(4)), maybe_nan(omega[2], m(5)));
+            i.attitude_rad = [maybe_nan(att[0], m(6)), maybe_nan(att[1], m(7))];
+            i.airspeed_mps = maybe_nan(v, m(8));
+            i.force_request_n = [maybe_nan(0.0, m(9)), maybe_nan(fz, m(10))];
+            if m(11) {
+                i.preferred_tilt_rad = [f64::NAN; MAX_ENGINES];
+            }
+            if m(12) { i.omega_b_radps[0] = f64::INFINITY; }
+            if m(13) { i.airspeed_mps = f64::NEG_INFINITY; }
+            i.failed[(failed as usize) % ACTUATORS] = failed % 3 == 0;
+            if failed % 5 == 0 { i.failed[SURFACE_OFFSET] = true; }
+            let out = lp.step(&i);
+            check_limits(&p, &out);
+        }
+    }
+}

@@ -1,0 +1,271 @@
+//! The FBW inner loops as a SIL controller (`[controller] kind = "fbw"`).
+//!
+//! Each tick: the IMU rates and attitude estimate, and the pitot airspeed through a
+//! first-order filter (the noise reduction of METHODS §3.6), go to
+//! [`fbw::inner_loop::InnerLoop`]; the pilot's sticks become commands:
+//!
+//! - attitude mode (default): roll and pitch = the initial condition's (trim) attitude +
+//!   stick × attitude limit, yaw rate = pedal × yaw-rate limit;
+//! - rate mode: body rates = stick × rate limits.
+//!
+//! The force request holds the propeller force of the engagement (trim) commands, with
+//! its body-z part divided by `cos Φ cos Θ / (cos Φ₀ cos Θ₀)` so that banking or pitching
+//! in hover keeps the vertical thrust (the velocity level replaces this hold). Preferred
+//! tilts: the scenario's `autopilot.tilt_deg` channel when scheduled, else the tilts of
+//! the engagement commands. An invalid sensor is passed on as NaN: the fallbacks of the
+//! inner loop apply (module header of [`fbw::inner_loop`]).
+//!
+//! Actuators the health monitors report failed ([`PilotInput::actuator_health`]: a
+//! motor out, a stuck or floating tilt or surface) are removed from the allocation.
+//!
+//! Engagement happens on the first tick, from that tick's sensors and the initial
+//! commands of [`ControllerSetup`].
+use crate::controller::{Controller, ControllerSetup, PilotInput};
+use crate::error::Result;
+use crate::fbw_config::{fbw_data, FbwData};
+use crate::sensors::SensorFrame;
+use fbw::effectiveness::{ActuatorVector, ACTUATORS, MAX_ENGINES, SURFACE_OFFSET, TILT_OFFSET};
+use fbw::filters::{Filter, LowPass};
+use fbw::inner_loop::{InnerLoop, InnerLoopInput, InnerLoopOutput, InnerMode};
+use fdm_core::tiltrotor::{Commands, MAX_ROTORS, MAX_SURFACES};
+use fdm_core::Vector3;
+
+const DEG: f64 = std::f64::consts::PI / 180.0;
+
+/// The actuators the health monitors report unusable: a failed motor, a stuck or
+/// floating tilt or surface (a degraded motor stays in the problem).
+fn failed_actuators(h: &fdm_core::tiltrotor::Faults) -> [bool; ACTUATORS] {
+    use fdm_core::actuator::ActuatorMode;
+    use fdm_core::motor::MotorHealth;
+    let mut failed = [false; ACTUATORS];
+    for i in 0..MAX_ENGINES.min(MAX_ROTORS) {
+        failed[i] = matches!(h.motor[i], MotorHealth::Failed);
+        failed[TILT_OFFSET + i] = !matches!(h.tilt[i], ActuatorMode::Nominal);
+    }
+    for j in 0..MAX_SURFACES.min(ACTUATORS - SURFACE_OFFSET) {
+        failed[SURFACE_OFFSET + j] = !matches!(h.surface[j], ActuatorMode::Nominal);
+    }
+    failed
+}
+
+/// The FBW controller (module header).
+#[derive(Clone, Debug)]
+pub struct FbwController {
+    data: FbwData,
+    mode: InnerMode,
+    period_s: f64,
+    inner: InnerLoop,
+    airspeed_filter: LowPass,
+    initial: Commands,
+    engaged: bool,
+    trim_attitude_rad: [f64; 2],
+    force_hold_n: [f64; 2],
+    trim_cos: f64,
+    trim_tilt_rad: [f64; MAX_ENGINES],
+    last: Option<InnerLoopOutput>,
+}
+
+fn nan_unless(valid: bool, x: f64) -> f64 {
+    if valid {
+        x
+    } else {
+        f64::NAN
+    }
+}
+
+impl FbwController {
+    /// A controller for the aircraft's FBW data at a sample period of `period_s`.
+    pub fn new(
+        aircraft: &crate::aircraft_file::Aircraft,
+        mode: InnerMode,
+        period_s: f64,
+    ) -> Result<Self> {
+        let data = fbw_data(aircraft)?;
+        let bad = |e: fbw::FbwError| {
+            crate::error::Error::config(
+                &aircraft.path,
+                "fbw",
+                format!("FBW parameters rejected: {e}"),
+            )
+        };
+        let inner = InnerLoop::new(data.inner, period_s).map_err(bad)?;
+        let airspeed_filter =
+            LowPass::new(data.airspeed_filter_time_constant_s, period_s).map_err(bad)?;
+        Ok(Self {
+            data,
+            mode,
+            period_s,
+            inner,
+            airspeed_filter,
+            initial: Commands::default(),
+            engaged: false,
+            trim_attitude_rad: [0.0; 2],
+            force_hold_n: [0.0; 2],
+            trim_cos: 1.0,
+            trim_tilt_rad: [0.0; MAX_ENGINES],
+            last: None,
+        })
+    }
+
+    /// The last inner-loop output.
+    pub fn last_output(&self) -> Option<&InnerLoopOutput> {
+        self.last.as_ref()
+    }
+
+    fn actuator_vector(c: &Commands) -> ActuatorVector {
+        let mut u = ActuatorVector::zeros();
+        for i in 0..MAX_ENGINES.min(MAX_ROTORS) {
+            u[i] = c.rotor_speed_revps[i];
+            u[TILT_OFFSET + i] = c.tilt_rad[i];
+        }
+        for j in 0..MAX_SURFACES.min(ACTUATORS - SURFACE_OFFSET) {
+            u[SURFACE_OFFSET + j] = c.surface_rad[j];
+        }
+        u
+    }
+}
+
+impl Controller for FbwController {
+    fn name(&self) -> &str {
+        "fbw"
+    }
+
+    fn reset(&mut self, setup: &ControllerSetup<'_>) {
+        self.initial = setup.initial_commands;
+        self.trim_attitude_rad = [
+            setup.initial_attitude.roll_rad,
+            setup.initial_attitude.pitch_rad,
+        ];
+        self.period_s = setup.period_s;
+        self.engaged = false;
+        self.last = None;
+    }
+
+    fn step(&mut self, _t_s: f64, sensors: &SensorFrame, pilot: &PilotInput) -> Commands {
+        let imu = &sensors.imu;
+        let omega = Vector3::new(
+            nan_unless(imu.valid, imu.value.omega_b_radps[0]),
+            nan_unless(imu.valid, imu.value.omega_b_radps[1]),
+            nan_unless(imu.valid, imu.value.omega_b_radps[2]),
+        );
+        let attitude = [
+            nan_unless(imu.valid, imu.value.euler.roll_rad),
+            nan_unless(imu.valid, imu.value.euler.pitch_rad),
+        ];
+        let raw_airspeed = nan_unless(sensors.airspeed_mps.valid, sensors.airspeed_mps.value);
+        if !self.engaged {
+            let u0 = Self::actuator_vector(&self.initial);
+            self.airspeed_filter.reset(if raw_airspeed.is_finite() {
+                raw_airspeed
+            } else {
+                0.0
+            });
+            self.inner
+                .reset(&u0, &omega, self.trim_attitude_rad, raw_airspeed);
+            let v = self.inner.virtual_controls(self.inner.commands());
+            self.force_hold_n = [v[3], v[4]];
+            self.trim_cos = self.trim_attitude_rad[0].cos() * self.trim_attitude_rad[1].cos();
+            for i in 0..MAX_ENGINES {
+                self.trim_tilt_rad[i] = self.inner.commands()[TILT_OFFSET + i];
+            }
+            self.engaged = true;
+        }
+        let airspeed = if raw_airspeed.is_finite() {
+            self.airspeed_filter.update(raw_airspeed)
+        } else {
+            f64::NAN
+        };
+        let d = &self.data;
+        let command = match self.mode {
+            InnerMode::Attitude => Vector3::new(
+                self.trim_attitude_rad[0] + pilot.roll * d.attitude_limit_rad[0],
+                self.trim_attitude_rad[1] + pilot.pitch * d.attitude_limit_rad[1],
+                pilot.yaw * d.rate_limit_radps[2],
+            ),
+            InnerMode::Rate => Vector3::new(
+                pilot.roll * d.rate_limit_radps[0],
+                pilot.pitch * d.rate_limit_radps[1],
+                pilot.yaw * d.rate_limit_radps[2],
+            ),
+        };
+        let (roll, pitch) = (
+            if attitude[0].is_finite() {
+                attitude[0]
+            } else {
+                self.trim_attitude_rad[0]
+            },
+            if attitude[1].is_finite() {
+                attitude[1]
+            } else {
+                self.trim_attitude_rad[1]
+            },
+        );
+        let c = (roll.cos() * pitch.cos()).max(0.5);
+        let mut preferred = self.trim_tilt_rad;
+        if let Some(tilt_deg) = pilot.autopilot("tilt_deg") {
+            for (i, p) in preferred.iter_mut().enumerate() {
+                if i < self.data.inner.vehicle.engine_count {
+                    *p = tilt_deg * DEG;
+                }
+            }
+        }
+        let input = InnerLoopInput {
+            mode: self.mode,
+            command,
+            omega_b_radps: omega,
+            attitude_rad: attitude,
+            airspeed_mps: airspeed,
+            force_request_n: [
+                self.force_hold_n[0],
+                self.force_hold_n[1] * self.trim_cos / c,
+            ],
+            preferred_tilt_rad: preferred,
+            failed: failed_actuators(&pilot.actuator_health),
+        };
+        let out = self.inner.step(&input);
+        let mut cmd = self.initial;
+        for i in 0..MAX_ENGINES.min(MAX_ROTORS) {
+            cmd.rotor_speed_revps[i] = out.speed_cmd_revps[i];
+            cmd.tilt_rad[i] = out.tilt_cmd_rad[i];
+        }
+        for j in 0..MAX_SURFACES.min(out.surface_cmd_rad.len()) {
+            cmd.surface_rad[j] = out.surface_cmd_rad[j];
+        }
+        self.last = Some(out);
+        cmd
+    }
+
+    fn mode(&self) -> &str {
+        match self.mode {
+            InnerMode::Attitude => "attitude",
+            InnerMode::Rate => "rate",
+        }
+    }
+
+    fn internals(&self, out: &mut Vec<(&'static str, f64)>) {
+        let Some(o) = &self.last else {
+            return;
+        };
+        let r = 1.0 / DEG;
+        out.extend([
+            ("p_ref_degps", o.rate.rate_ref_radps[0] * r),
+            ("q_ref_degps", o.rate.rate_ref_radps[1] * r),
+            ("r_ref_degps", o.rate.rate_ref_radps[2] * r),
+            ("roll_ref_deg", o.attitude_ref_rad[0] * r),
+            ("pitch_ref_deg", o.attitude_ref_rad[1] * r),
+            ("moment_req_x_nm", o.request[0]),
+            ("moment_req_y_nm", o.request[1]),
+            ("moment_req_z_nm", o.request[2]),
+            ("force_req_x_n", o.request[3]),
+            ("force_req_z_n", o.request[4]),
+            ("moment_ach_x_nm", o.achieved[0]),
+            ("moment_ach_y_nm", o.achieved[1]),
+            ("moment_ach_z_nm", o.achieved[2]),
+            ("allocation_iterations", f64::from(o.status.iterations)),
+            (
+                "saturated_axes",
+                o.status.saturated.iter().filter(|s| **s).count() as f64,
+            ),
+        ]);
+    }
+}
