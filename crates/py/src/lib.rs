@@ -16,6 +16,9 @@
 //!   `tiltsim trim` as a [`trim::TrimResult`], the linear model of `tiltsim linearize`
 //!   as a [`linear::LinearModel`] with its [`linear::Mode`]s, and the level-flight
 //!   envelope of `tiltsim envelope` as numpy arrays.
+//! - [`run::run`], [`run::read_log`]: a scenario flown by the SIL runner of `tiltsim run`
+//!   as a [`run::RunResult`] (signals as numpy arrays, criteria, events, summary), and an
+//!   MCAP run log read back (also a killed run's) as a [`run::Log`].
 //! - Errors: one exception tree under [`TiltsimError`], one class per
 //!   [`sim_cli::Error`] variant, with the Rust error's `Display` as the message so that
 //!   Python users read exactly what the CLI prints. A trim that does not converge raises
@@ -25,6 +28,7 @@
 mod aircraft;
 mod envelope;
 mod linear;
+mod run;
 mod trim;
 
 use fdm_core::atmosphere::{AirState, Us1976};
@@ -46,7 +50,8 @@ pyo3::create_exception!(
     tiltsim,
     ConfigError,
     TiltsimError,
-    "A case or vehicle file is malformed or holds a value out of range; the message is \
+    "A case, vehicle or scenario file (or scenario dict) is malformed or holds a value out \
+     of range; the message is \
      `file: key: reason`."
 );
 pyo3::create_exception!(
@@ -257,6 +262,10 @@ fn _tiltsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<trim::TrimResult>()?;
     m.add_class::<linear::LinearModel>()?;
     m.add_class::<linear::Mode>()?;
+    m.add_function(wrap_pyfunction!(run::run, m)?)?;
+    m.add_function(wrap_pyfunction!(run::read_log, m)?)?;
+    m.add_class::<run::RunResult>()?;
+    m.add_class::<run::Log>()?;
     m.add("TiltsimError", py.get_type::<TiltsimError>())?;
     m.add("ConfigError", py.get_type::<ConfigError>())?;
     m.add("DataError", py.get_type::<DataError>())?;

@@ -17,12 +17,17 @@ from that code. SI units unless a name says otherwise.
   :meth:`LinearModel.to_statespace` (python-control).
 - :func:`envelope` -- the level-flight envelope over airspeed x tilt (``tiltsim
   envelope``) as numpy arrays.
+- :func:`run` -- fly a scenario file (or dict) with the software-in-the-loop runner of
+  ``tiltsim run``; returns a :class:`RunResult`: every signal as a numpy array, the
+  criteria, events and divergence, :meth:`RunResult.summary`,
+  :meth:`RunResult.to_pandas`, and optionally an MCAP log (``log=``) that
+  :func:`read_log` reads back as a :class:`Log` (numpy arrays per channel and field).
 - Errors: every exception raised by tiltsim is a :class:`TiltsimError`:
-  :class:`ConfigError` (bad case or vehicle file), :class:`DataError` (bad data file),
-  :class:`FileError` (unreadable file), :class:`RunError` (run not completed) and its
-  subclass :class:`TrimError` (trim not converged). The message is the same text the
-  command-line tool prints (``file: key: reason``). Invalid function arguments raise
-  ``ValueError`` or ``TypeError`` naming the parameter.
+  :class:`ConfigError` (bad case, vehicle or scenario file), :class:`DataError` (bad
+  data file), :class:`FileError` (unreadable file or log), :class:`RunError` (run not
+  completed) and its subclass :class:`TrimError` (trim not converged). The message is
+  the same text the command-line tool prints (``file: key: reason``). Invalid function
+  arguments raise ``ValueError`` or ``TypeError`` naming the parameter.
 
 Example (from the repository root)::
 
@@ -42,8 +47,10 @@ from ._tiltsim import (
     DataError,
     FileError,
     LinearModel,
+    Log,
     Mode,
     RunError,
+    RunResult,
     TiltsimError,
     TrimError,
     TrimResult,
@@ -52,6 +59,8 @@ from ._tiltsim import (
     checkcase_files,
     envelope,
     linearize,
+    read_log,
+    run,
     run_checkcase,
     trim,
 )
@@ -76,4 +85,8 @@ __all__ = [
     "LinearModel",
     "Mode",
     "TrimError",
+    "run",
+    "read_log",
+    "RunResult",
+    "Log",
 ]

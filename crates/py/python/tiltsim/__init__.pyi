@@ -19,6 +19,10 @@ from ._tiltsim import __version__ as __version__
 from ._tiltsim import atmosphere as atmosphere
 from ._tiltsim import checkcase_files as checkcase_files
 from ._tiltsim import run_checkcase as run_checkcase
+from ._tiltsim import Log as Log
+from ._tiltsim import RunResult as RunResult
+from ._tiltsim import read_log as read_log
+from ._tiltsim import run as run
 
 __all__ = [
     "Aircraft",
@@ -40,4 +44,8 @@ __all__ = [
     "LinearModel",
     "Mode",
     "TrimError",
+    "run",
+    "read_log",
+    "RunResult",
+    "Log",
 ]

@@ -23,6 +23,10 @@ __all__ = [
     "TrimResult",
     "LinearModel",
     "Mode",
+    "run",
+    "read_log",
+    "RunResult",
+    "Log",
     "TiltsimError",
     "ConfigError",
     "DataError",
@@ -400,6 +404,139 @@ def envelope(
     altitude_m: float = 0.0,
     max_pitch_deg: float = 15.0,
 ) -> _Envelope: ...
+
+_PathArg: TypeAlias = str | os.PathLike[str]
+_Verdict: TypeAlias = Literal["PASS", "FAIL", "DIVERGED"]
+
+class _Criterion(TypedDict):
+    name: str
+    signal: str
+    passed: bool
+    margin: float
+    worst_value: float
+    worst_time_s: float
+    bounds: str
+
+class _Event(TypedDict):
+    time_s: float
+    kind: Literal["info", "warning", "failure", "criterion"]
+    text: str
+
+class _Divergence(TypedDict):
+    time_s: float
+    state: str
+    value: float
+    reason: str
+    message: str
+
+class _RunLogInfo(TypedDict):
+    path: str
+    messages: dict[str, int]
+    total_messages: int
+    chunks: int
+    bytes: int
+
+class _RunFiles(TypedDict, total=False):
+    csv: str
+    json: str
+    svg: str
+    png: str
+
+def run(
+    scenario: _PathArg | Mapping[str, Any],
+    *,
+    seed: int | None = None,
+    log: _PathArg | None = None,
+    out: _PathArg | None = None,
+) -> RunResult: ...
+@final
+class RunResult:
+    @property
+    def name(self) -> str: ...
+    @property
+    def scenario_path(self) -> str: ...
+    @property
+    def scenario_text(self) -> str: ...
+    @property
+    def seed(self) -> int: ...
+    @property
+    def names(self) -> list[str]: ...
+    @property
+    def time(self) -> _Float64Array: ...
+    @property
+    def signals(self) -> dict[str, _Float64Array]: ...
+    @property
+    def passed(self) -> bool: ...
+    @property
+    def verdict(self) -> _Verdict: ...
+    @property
+    def criteria(self) -> list[_Criterion]: ...
+    @property
+    def events(self) -> list[_Event]: ...
+    @property
+    def divergence(self) -> _Divergence | None: ...
+    @property
+    def summary_json(self) -> dict[str, Any]: ...
+    @property
+    def simulated_s(self) -> float: ...
+    @property
+    def wall_s(self) -> float: ...
+    @property
+    def real_time_factor(self) -> float: ...
+    @property
+    def steps(self) -> int: ...
+    @property
+    def evaluations(self) -> int: ...
+    @property
+    def log(self) -> _RunLogInfo | None: ...
+    @property
+    def log_path(self) -> str | None: ...
+    @property
+    def files(self) -> _RunFiles | None: ...
+    def __getitem__(self, name: str, /) -> _Float64Array: ...
+    def __contains__(self, name: str, /) -> bool: ...
+    def __len__(self) -> int: ...
+    def to_numpy(self) -> _Float64Array: ...
+    def to_pandas(self) -> Any: ...
+    def summary(self) -> str: ...
+
+class _ReadStatus(TypedDict):
+    complete: bool
+    truncated: str | None
+    bytes: int
+    complete_bytes: int
+    data_end: bool
+    summary_present: bool
+    chunks: int
+    messages: int
+    expected_messages: dict[str, int] | None
+
+class _ChannelInfo(TypedDict):
+    topic: str
+    schema_name: str
+    schema_encoding: str
+    message_encoding: str
+    messages: int
+    undecoded: int
+    fields: list[str]
+    text_fields: list[str]
+
+def read_log(path: _PathArg) -> Log: ...
+@final
+class Log:
+    @property
+    def path(self) -> str: ...
+    @property
+    def topics(self) -> list[str]: ...
+    @property
+    def metadata(self) -> dict[str, dict[str, str]]: ...
+    @property
+    def status(self) -> _ReadStatus: ...
+    def channel(self, topic: str) -> dict[str, _Float64Array]: ...
+    def text(self, topic: str) -> dict[str, list[str]]: ...
+    def channel_info(self, topic: str) -> _ChannelInfo: ...
+    def trajectory(self, topic: str = "/state") -> dict[str, _Float64Array]: ...
+    def __contains__(self, topic: str, /) -> bool: ...
 
 class TiltsimError(Exception): ...
 class ConfigError(TiltsimError): ...
