@@ -16,6 +16,7 @@
 pub mod actuator;
 pub mod aerodynamics;
 pub mod atmosphere;
+mod bounds;
 pub mod coefficient_body;
 pub mod earth;
 pub mod flight_condition;

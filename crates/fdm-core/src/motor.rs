@@ -23,6 +23,7 @@ use core::fmt;
 
 use libm::{copysign, exp};
 
+use crate::bounds::{at_least, at_most, within};
 use crate::propeller::MAX_SPEED_REVPS;
 
 /// Smallest time constant used \[s\]; smaller (or NaN) values are raised to it.
@@ -123,14 +124,14 @@ impl Motor {
 
     /// Speed range `(lo, hi)` [rev/s] for `health`, with `0 ≤ lo ≤ hi`.
     fn limits(&self, health: MotorHealth) -> (f64, f64) {
+        // NaN factors and speeds read as 0 (`within` maps NaN to the lower bound).
         let factor = match health {
             MotorHealth::Healthy => 1.0,
-            MotorHealth::Degraded { max_speed_factor } => nan_to(max_speed_factor, 0.0),
+            MotorHealth::Degraded { max_speed_factor } => within(max_speed_factor, 0.0, 1.0),
             MotorHealth::Failed => 0.0,
-        }
-        .clamp(0.0, 1.0); // constant bounds: cannot panic; NaN removed above
-        let hi = nan_to(self.max_speed_revps, 0.0).clamp(0.0, MAX_SPEED_REVPS) * factor;
-        let lo = nan_to(self.min_speed_revps, 0.0).max(0.0).min(hi);
+        };
+        let hi = within(self.max_speed_revps, 0.0, MAX_SPEED_REVPS) * factor;
+        let lo = at_most(at_least(self.min_speed_revps, 0.0), hi);
         (lo, hi)
     }
 
@@ -141,7 +142,7 @@ impl Motor {
             return 0.0;
         }
         let (lo, hi) = self.limits(health);
-        nan_to(command_revps, lo).max(lo).min(hi)
+        within(command_revps, lo, hi) // NaN → lo
     }
 
     fn law(&self, command_revps: f64, health: MotorHealth) -> Law {
@@ -172,7 +173,7 @@ impl Motor {
         let law = self.law(command_revps, health);
         let rate = (law.target - n) / law.tau;
         match law.accel {
-            Some(a) => rate.max(-a).min(a),
+            Some(a) => within(rate, -a, a),
             None => rate,
         }
     }
@@ -216,20 +217,12 @@ impl Motor {
 }
 
 fn effective_tau(tau_s: f64) -> f64 {
-    nan_to(tau_s, MIN_TIME_CONSTANT_S).clamp(MIN_TIME_CONSTANT_S, f64::MAX)
-}
-
-fn nan_to(x: f64, fallback: f64) -> f64 {
-    if x.is_nan() {
-        fallback
-    } else {
-        x
-    }
+    within(tau_s, MIN_TIME_CONSTANT_S, f64::MAX) // NaN → MIN_TIME_CONSTANT_S
 }
 
 /// Speed state: NaN → 0, limited to `[0, MAX_SPEED_REVPS]`.
 fn sanitize_speed(n: f64) -> f64 {
-    nan_to(n, 0.0).clamp(0.0, MAX_SPEED_REVPS)
+    within(n, 0.0, MAX_SPEED_REVPS)
 }
 
 #[cfg(test)]

@@ -66,11 +66,15 @@
 //! undefined and reported as 0). Density is clamped to `[0, MAX_DENSITY_KGPM3]` and each
 //! inflow component to `±MAX_INFLOW_MPS` (NaN → 0). With parameters that pass
 //! [`Propeller::validate`], every output is finite for every input; nothing panics.
-use core::f64::consts::PI;
+use core::f64::consts::{FRAC_1_PI, PI};
 use core::fmt;
 
+use crate::bounds::within;
 use libm::{hypot, sqrt};
 use nalgebra::Vector3;
+
+/// `1 / (2π)`.
+const FRAC_1_2PI: f64 = 0.5 * FRAC_1_PI;
 
 /// Maximum number of points in a [`CoefficientTable`].
 pub const TABLE_CAPACITY: usize = 16;
@@ -263,6 +267,9 @@ pub struct CoefficientTable {
     j: [f64; TABLE_CAPACITY],
     c_t: [f64; TABLE_CAPACITY],
     c_p: [f64; TABLE_CAPACITY],
+    /// `1 / (j[k+1] − j[k])` for each interval (set by [`Self::new`]), so that a lookup
+    /// multiplies instead of dividing.
+    inv_gap: [f64; TABLE_CAPACITY],
     len: usize,
 }
 
@@ -280,6 +287,7 @@ impl CoefficientTable {
             j: [0.0; TABLE_CAPACITY],
             c_t: [0.0; TABLE_CAPACITY],
             c_p: [0.0; TABLE_CAPACITY],
+            inv_gap: [0.0; TABLE_CAPACITY],
             len: 0,
         };
         let mut prev = f64::NEG_INFINITY;
@@ -300,6 +308,13 @@ impl CoefficientTable {
             }
         }
         t.len = points.len();
+        for k in 1..t.len {
+            if let (Some(&ja), Some(&jb), Some(g)) =
+                (t.j.get(k - 1), t.j.get(k), t.inv_gap.get_mut(k - 1))
+            {
+                *g = 1.0 / (jb - ja);
+            }
+        }
         Ok(t)
     }
 
@@ -335,7 +350,7 @@ impl CoefficientTable {
         let (Some(&j0), Some(&jn)) = (js.first(), js.last()) else {
             return (0.0, 0.0);
         };
-        let x = advance_ratio.max(j0).min(jn); // NaN → j0
+        let x = within(advance_ratio, j0, jn); // NaN → j0
         let mut k = 0;
         while k + 2 < n && js.get(k + 1).is_some_and(|&jk| x > jk) {
             k += 1;
@@ -345,7 +360,9 @@ impl CoefficientTable {
         if n < 2 || jb <= ja {
             return (get(cts, 0), get(cps, 0));
         }
-        let w = ((x - ja) / (jb - ja)).clamp(0.0, 1.0); // jb > ja and x finite: no NaN
+        // (x − ja)/(jb − ja) with the stored reciprocal; ja ≤ x ≤ jb, so w is in [0, 1] up
+        // to rounding (NaN from an overflowing reciprocal of a subnormal gap → 0).
+        let w = within((x - ja) * get(&self.inv_gap, k), 0.0, 1.0);
         let lerp = |s: &[f64]| get(s, k) + w * (get(s, k + 1) - get(s, k));
         (lerp(cts), lerp(cps))
     }
@@ -472,6 +489,7 @@ impl Propeller {
 
     /// `(F_T \[N\], Q [N·m])` at sanitised speed `n` [rev/s], axial inflow `v` [m/s],
     /// density `rho` [kg/m³], diameter `d` \[m\].
+    #[inline(always)]
     fn thrust_torque(&self, n: f64, v: f64, rho: f64, d: f64) -> (f64, f64) {
         let n2 = n * n;
         match &self.model {
@@ -489,7 +507,7 @@ impl Propeller {
                 }
                 let (ct, cp) = t.lookup(finite_or_zero(v / nd));
                 let q = rho * n2 * d * d * d * d;
-                (ct * q, cp / (2.0 * PI) * q * d)
+                (ct * q, cp * FRAC_1_2PI * q * d)
             }
             ThrustModel::Constant(c) => {
                 let r = 0.5 * d;
@@ -505,6 +523,7 @@ impl Propeller {
     /// rotor speed `n_revps` [rev/s], air density `density_kgpm3` [kg/m³] and speed of
     /// sound `speed_of_sound_mps` [m/s] (only for the tip Mach number). Equations and input
     /// handling in the module header; finite for every input.
+    #[inline(always)]
     pub fn loads(
         &self,
         inflow: &RotorInflow,
@@ -568,9 +587,16 @@ impl Propeller {
         };
         let offset = if frac > 0.0 && v_edge > 0.0 {
             let s = self.spin.sign();
-            let e = v_edge_r / v_edge;
+            // ê = v_edge_r / v_edge (through the reciprocal unless v_edge is subnormal,
+            // where it would overflow); |ê_y|, |ê_z| ≤ 1.
+            let (e_y, e_z) = if v_edge >= f64::MIN_POSITIVE {
+                let inv = 1.0 / v_edge;
+                (v_air.y * inv, v_air.z * inv)
+            } else {
+                (v_air.y / v_edge, v_air.z / v_edge)
+            };
             // r_adv = s (x_r × ê) = s (0, -ê_z, ê_y)
-            Vector3::new(0.0, -s * e.z, s * e.y) * (frac * 0.5 * d)
+            Vector3::new(0.0, -s * e_z, s * e_y) * (frac * 0.5 * d)
         } else {
             Vector3::zeros()
         };
@@ -579,7 +605,7 @@ impl Propeller {
 
         // H-force along the edgewise air velocity.
         let c_h = clamp_or_zero(self.h_force_coefficient, 0.0, f64::MAX);
-        let h_scale = finite_or_zero(c_h * rho * n * d * d * d / PI);
+        let h_scale = finite_or_zero(c_h * rho * n * d * d * d * FRAC_1_PI);
         let h_vec = v_edge_r * h_scale;
         let h_force = finite_or_zero(h_scale * v_edge);
 
@@ -654,16 +680,19 @@ impl Propeller {
     }
 }
 
-/// `x` limited to `[lo, hi]`, NaN → 0 (never panics, unlike `f64::clamp`).
+/// `x` limited to `[lo, hi]` (bounds not NaN, `lo ≤ hi`), NaN → 0 (never panics, unlike
+/// `f64::clamp`).
+#[inline(always)]
 fn clamp_or_zero(x: f64, lo: f64, hi: f64) -> f64 {
     if x.is_nan() {
         0.0
     } else {
-        x.max(lo).min(hi)
+        within(x, lo, hi)
     }
 }
 
 /// `x` if finite, else 0.
+#[inline(always)]
 fn finite_or_zero(x: f64) -> f64 {
     if x.is_finite() {
         x

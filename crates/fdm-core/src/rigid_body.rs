@@ -17,7 +17,13 @@
 //! ```
 //!
 //! with `I_O = I_G + m (|c|² 1 - c cᵀ)` (parallel axes), `F`, `M_O` the external loads
-//! other than gravity (moments about O) and `g` the gravitation at O. The mass properties
+//! other than gravity (moments about O) and `g` the gravitation at O.
+//!
+//! Solution by block elimination: with `f`, `μ` the upper and lower right-hand sides, the
+//! first row gives `v̇_b = f/m + c × ω̇`; substituted into the second, and since
+//! `I_O + m [c×][c×] = I_G` (the Schur complement of `m·1`), `I_G ω̇ = μ − c × f`, a
+//! symmetric positive-definite 3 × 3 system. The 6 × 6 mass matrix is positive definite
+//! exactly when `m > 0` and `I_G` is. The mass properties
 //! are an argument of every evaluation, so a configuration-dependent mass matrix (rotor
 //! masses that move with tilt) enters by passing the current `m`, `c`, `I_G`; the extra
 //! loads of moving internal masses and spinning rotors (`İ ω`, `ω × h`, `ḣ`, `2 m ω × ċ`)
@@ -25,7 +31,7 @@
 //!
 //! Kinematics: `ṗos_e = C_eb v_b`, `q̇_eb = ½ q_eb ⊗ (0, ω - C_be ω_ie)`.
 use crate::quaternion::Quaternion;
-use nalgebra::{Matrix3, Matrix6, SVector, Vector3, Vector6};
+use nalgebra::{Matrix3, SVector, Vector3};
 
 /// Number of scalars in a packed [`RigidBodyState`].
 pub const STATE_LEN: usize = 13;
@@ -60,9 +66,7 @@ pub enum MassPropertiesError {
 impl MassProperties {
     /// Inertia about the reference point, body axes [kg·m²].
     pub fn inertia_ref_b(&self) -> Matrix3<f64> {
-        let c = self.cg_b_m;
-        self.inertia_cg_b_kgm2
-            + self.mass_kg * (Matrix3::identity() * c.norm_squared() - c * c.transpose())
+        self.inertia_cg_b_kgm2 + parallel_axis(&self.cg_b_m, self.mass_kg)
     }
 
     /// Checks that the properties describe a real body.
@@ -93,6 +97,27 @@ impl MassProperties {
         }
         Ok(())
     }
+}
+
+/// `m (|p|² 1 − p pᵀ)` [kg·m²]: the inertia about the reference point of a point mass
+/// `m` [kg] at `p` [m] (the parallel-axis term), written out as the symmetric matrix
+/// `m [[y²+z², −xy, −xz], [−xy, x²+z², −yz], [−xz, −yz, x²+y²]]`.
+#[inline(always)]
+pub fn parallel_axis(p: &Vector3<f64>, m: f64) -> Matrix3<f64> {
+    let (x, y, z) = (p.x, p.y, p.z);
+    let (xx, yy, zz) = (x * x, y * y, z * z);
+    let (xy, xz, yz) = (-m * x * y, -m * x * z, -m * y * z);
+    Matrix3::new(
+        m * (yy + zz),
+        xy,
+        xz,
+        xy,
+        m * (xx + zz),
+        yz,
+        xz,
+        yz,
+        m * (xx + yy),
+    )
 }
 
 /// External loads other than gravity, body axes.
@@ -193,12 +218,41 @@ impl RigidBodyDerivative {
     }
 }
 
+/// Solves `A x = b` for a symmetric positive-definite 3 × 3 matrix `A` (its lower
+/// triangle is read) by the factorization `A = L D Lᵀ` (unit lower-triangular `L`,
+/// diagonal `D`): `D₁ = a₁₁`, `l₂₁ = a₂₁/D₁`, `l₃₁ = a₃₁/D₁`, `D₂ = a₂₂ − l₂₁ a₂₁`,
+/// `l₃₂ = (a₃₂ − l₃₁ a₂₁)/D₂`, `D₃ = a₃₃ − l₃₁ a₃₁ − l₃₂² D₂`, then `L y = b`, `Lᵀ x = y/D`.
+/// `None` unless every `D_k > 0` (A positive definite; also catches NaN).
+fn solve_spd3(a: &Matrix3<f64>, b: &Vector3<f64>) -> Option<Vector3<f64>> {
+    let d1 = a[(0, 0)];
+    if d1.is_nan() || d1 <= 0.0 {
+        return None;
+    }
+    let (a21, a31, a32) = (a[(1, 0)], a[(2, 0)], a[(2, 1)]);
+    let (l21, l31) = (a21 / d1, a31 / d1);
+    let d2 = a[(1, 1)] - l21 * a21;
+    if d2.is_nan() || d2 <= 0.0 {
+        return None;
+    }
+    let l32 = (a32 - l31 * a21) / d2;
+    let d3 = a[(2, 2)] - l31 * a31 - l32 * l32 * d2;
+    if d3.is_nan() || d3 <= 0.0 {
+        return None;
+    }
+    let y2 = b.y - l21 * b.x;
+    let y3 = b.z - l31 * b.x - l32 * y2;
+    let x3 = y3 / d3;
+    let x2 = y2 / d2 - l32 * x3;
+    let x1 = b.x / d1 - l21 * x2 - l31 * x3;
+    Some(Vector3::new(x1, x2, x3))
+}
+
 /// Evaluates the equations of motion (see the module header).
 ///
 /// `gravitation_e_mps2` is the gravitational acceleration at the reference point and
 /// `omega_ie_e_radps` the Earth frame's inertial rotation, both in Earth axes. Returns
-/// zero accelerations if the mass matrix is singular (mass properties that
-/// [`MassProperties::validate`] rejects).
+/// zero accelerations if the mass matrix is not positive definite (mass properties that
+/// [`MassProperties::validate`] rejects: `m ≤ 0` or `I_G` not positive definite).
 pub fn derivative(
     state: &RigidBodyState,
     mass: &MassProperties,
@@ -220,28 +274,15 @@ pub fn derivative(
     let f = loads.force_b_n + m * g_b - m * k - m * w.cross(&w.cross(&c));
     let mo = loads.moment_b_nm + c.cross(&(m * g_b)) - w.cross(&(i_o * w)) - m * c.cross(&k);
 
-    let (v_dot, w_dot) = if c == Vector3::zeros() {
-        let w_dot = i_o
-            .try_inverse()
-            .map(|inv| inv * mo)
-            .unwrap_or_else(Vector3::zeros);
-        (if m > 0.0 { f / m } else { Vector3::zeros() }, w_dot)
+    // Block elimination (module header): I_G ω̇ = μ − c × f, then v̇ = f/m + c × ω̇.
+    let solved = if m > 0.0 {
+        solve_spd3(&mass.inertia_cg_b_kgm2, &(mo - c.cross(&f)))
     } else {
-        let cx = c.cross_matrix() * m;
-        let mut mm = Matrix6::<f64>::zeros();
-        mm.fixed_view_mut::<3, 3>(0, 0)
-            .copy_from(&(Matrix3::identity() * m));
-        mm.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-cx));
-        mm.fixed_view_mut::<3, 3>(3, 0).copy_from(&cx);
-        mm.fixed_view_mut::<3, 3>(3, 3).copy_from(&i_o);
-        let rhs = Vector6::new(f.x, f.y, f.z, mo.x, mo.y, mo.z);
-        match mm.cholesky() {
-            Some(ch) => {
-                let a = ch.solve(&rhs);
-                (a.fixed_rows::<3>(0).into(), a.fixed_rows::<3>(3).into())
-            }
-            None => (Vector3::zeros(), Vector3::zeros()),
-        }
+        None
+    };
+    let (v_dot, w_dot) = match solved {
+        Some(w_dot) => (f / m + c.cross(&w_dot), w_dot),
+        None => (Vector3::zeros(), Vector3::zeros()),
     };
 
     RigidBodyDerivative {

@@ -28,7 +28,7 @@
 //!
 //! With no external load the total linear momentum `m v_O + ω × (m c) + Σ m_i ṗ_i` and the
 //! total angular momentum are conserved exactly by these equations; the tests check it.
-use crate::rigid_body::{Loads, MassProperties};
+use crate::rigid_body::{parallel_axis, Loads, MassProperties};
 use libm::sincos;
 use nalgebra::{Matrix3, Vector3};
 
@@ -67,9 +67,24 @@ pub struct RotorMotion {
 
 /// Rotation by `angle` about the unit axis `a` (Rodrigues):
 /// `R = cos θ 1 + sin θ [a×] + (1 − cos θ) a aᵀ`.
+#[inline(always)]
 pub fn axis_rotation(a: &Vector3<f64>, angle_rad: f64) -> Matrix3<f64> {
     let (s, c) = sincos_near_quadrant(angle_rad);
-    Matrix3::identity() * c + a.cross_matrix() * s + (a * a.transpose()) * (1.0 - c)
+    let k = 1.0 - c;
+    let (x, y, z) = (a.x, a.y, a.z);
+    let (kxy, kxz, kyz) = (k * x * y, k * x * z, k * y * z);
+    let (sx, sy, sz) = (s * x, s * y, s * z);
+    Matrix3::new(
+        c + k * x * x,
+        kxy - sz,
+        kxz + sy,
+        kxy + sz,
+        c + k * y * y,
+        kyz - sx,
+        kxz - sy,
+        kyz + sx,
+        c + k * z * z,
+    )
 }
 
 /// `(sin θ, cos θ)`, evaluated about π/2 for tilts near hover so the argument stays in the
@@ -88,6 +103,7 @@ fn sincos_near_quadrant(angle_rad: f64) -> (f64, f64) {
 
 /// `C J Cᵀ`, with the shortcut `J_t 1 + (J_s − J_t) x xᵀ` (x: first column of C) for an
 /// inertia that is axisymmetric about the rotor's x axis.
+#[inline(always)]
 fn rotate_inertia(c: &Matrix3<f64>, j: &Matrix3<f64>) -> Matrix3<f64> {
     let axisymmetric = j[(0, 1)] == 0.0
         && j[(0, 2)] == 0.0
@@ -97,8 +113,20 @@ fn rotate_inertia(c: &Matrix3<f64>, j: &Matrix3<f64>) -> Matrix3<f64> {
         && j[(2, 1)] == 0.0
         && j[(1, 1)] == j[(2, 2)];
     if axisymmetric {
-        let x = c.column(0);
-        Matrix3::identity() * j[(1, 1)] + (x * x.transpose()) * (j[(0, 0)] - j[(1, 1)])
+        let (jt, d) = (j[(1, 1)], j[(0, 0)] - j[(1, 1)]);
+        let (x, y, z) = (c[(0, 0)], c[(1, 0)], c[(2, 0)]);
+        let (xy, xz, yz) = (d * x * y, d * x * z, d * y * z);
+        Matrix3::new(
+            jt + d * x * x,
+            xy,
+            xz,
+            xy,
+            jt + d * y * y,
+            yz,
+            xz,
+            yz,
+            jt + d * z * z,
+        )
     } else {
         c * j * c.transpose()
     }
@@ -121,7 +149,7 @@ pub struct RotorPose {
 
 impl RotorBody {
     /// The pose at a given motion.
-    #[inline]
+    #[inline(always)]
     pub fn pose(&self, m: &RotorMotion) -> RotorPose {
         let r = axis_rotation(&self.tilt_axis_b, m.tilt_rad);
         let c_br = if self.c_br0 == Matrix3::identity() {
@@ -230,7 +258,7 @@ impl Coupler {
     }
 
     /// Adds one rotor at its motion; `ps` must be `rb.pose(mo)`.
-    #[inline]
+    #[inline(always)]
     pub fn add(&mut self, rb: &RotorBody, mo: &RotorMotion, ps: &RotorPose) {
         let w = self.w;
         let mi = rb.mass_kg;
@@ -244,7 +272,7 @@ impl Coupler {
 
         self.m += mi;
         self.mc += p * mi;
-        self.i_o += j + (Matrix3::identity() * p.norm_squared() - p * p.transpose()) * mi;
+        self.i_o += j + parallel_axis(&p, mi);
         self.h += j * w_rel;
         let mut w_rel_dot = x_r * mo.spin_accel_radps2;
         // Terms of a tilting assembly (all zero while the tilt is still).
@@ -275,7 +303,7 @@ impl Coupler {
             Vector3::zeros()
         };
         // Back to inertia about the CG for MassProperties (it adds the parallel axes again).
-        let i_cg = self.i_o - (Matrix3::identity() * c.norm_squared() - c * c.transpose()) * m;
+        let i_cg = self.i_o - parallel_axis(&c, m);
         let m_int = -(self.i_o_dot * self.w + self.h_dot + self.w.cross(&self.h));
         CoupledBody {
             mass: MassProperties {

@@ -21,6 +21,7 @@
 //! δ = 90° thrust along -z (hover).
 use crate::actuator::{Actuator, ActuatorMode, ActuatorParams};
 use crate::aerodynamics::{self, AeroLoads, AeroParams};
+use crate::bounds::at_least;
 use crate::flight_condition::{Environment, FlightCondition};
 use crate::landing_gear::{GearBodyState, GearInputs, GearOutput, LandingGear};
 use crate::motor::{Motor, MotorHealth};
@@ -220,7 +221,7 @@ impl TiltRotor {
             mode: faults.tilt[i],
         };
         let tilt_rate = act.derivative(s.tilt_rad[i], cmd.tilt_rad[i]);
-        let n = s.rotor_speed_revps[i].max(0.0);
+        let n = at_least(s.rotor_speed_revps[i], 0.0); // NaN → 0
         let n_dot = u
             .motor
             .derivative_revps2(n, cmd.rotor_speed_revps[i], faults.motor[i]);
@@ -284,18 +285,15 @@ impl TiltRotor {
             aerodynamics::loads(&self.aero, &air, &fc.omega_eb_b_radps, &s.surface_rad[..ns]);
 
         // Each rotor: motion, pose, coupling sums, propeller loads.
+        let mut dx = StateVector::zeros();
         let mut coupler = Coupler::new(&self.airframe, &s.body.omega_b_radps);
         let mut rotor = [RotorLoads::default(); MAX_ROTORS];
         let mut rotor_b = [Loads::default(); MAX_ROTORS];
-        let mut n_dot = [0.0; MAX_ROTORS];
         let mut tilt_rate = [0.0; MAX_ROTORS];
         let mut props = Loads::default();
         let w_air = fc.omega_eb_b_radps;
-        for i in 0..nr {
-            let unit = &self.rotors[i];
-            let (motion, nd) = self.rotor_motion(i, &s, cmd, faults);
-            n_dot[i] = nd;
-            tilt_rate[i] = motion.tilt_rate_radps;
+        for (i, unit) in self.rotors.iter().enumerate().take(nr) {
+            let (motion, n_dot) = self.rotor_motion(i, &s, cmd, faults);
             let ps = unit.body.pose(&motion);
             coupler.add(&unit.body, &motion, &ps);
             let v_hub_b = fc.v_air_b_mps + w_air.cross(&ps.hub_b_m) + ps.hub_rate_b_mps;
@@ -308,12 +306,23 @@ impl TiltRotor {
             );
             let f_b = ps.c_br * l.force_r_n;
             let m_b = ps.c_br * l.moment_r_nm + ps.hub_b_m.cross(&f_b);
-            rotor[i] = l;
-            rotor_b[i] = Loads {
-                force_b_n: f_b,
-                moment_b_nm: m_b,
+            props.force_b_n += f_b;
+            props.moment_b_nm += m_b;
+            // A rotor cannot spin backwards under its speed controller.
+            dx[SPEED_OFFSET + i] = if s.rotor_speed_revps[i] <= 0.0 && n_dot < 0.0 {
+                0.0
+            } else {
+                n_dot
             };
-            props += rotor_b[i];
+            dx[TILT_OFFSET + i] = motion.tilt_rate_radps;
+            if K::WANTED {
+                rotor[i] = l;
+                rotor_b[i] = Loads {
+                    force_b_n: f_b,
+                    moment_b_nm: m_b,
+                };
+                tilt_rate[i] = motion.tilt_rate_radps;
+            }
         }
         let coupled = coupler.finish();
 
@@ -348,19 +357,9 @@ impl TiltRotor {
             &env.earth.omega_ie_e(),
         );
 
-        // Derivative vector.
-        let mut dx = StateVector::zeros();
+        // Derivative vector (the rotor entries are already in place).
         dx.fixed_rows_mut::<{ rigid_body::STATE_LEN }>(0)
             .copy_from(&d.to_vector());
-        for i in 0..nr {
-            // A rotor cannot spin backwards under its speed controller.
-            dx[SPEED_OFFSET + i] = if s.rotor_speed_revps[i] <= 0.0 && n_dot[i] < 0.0 {
-                0.0
-            } else {
-                n_dot[i]
-            };
-            dx[TILT_OFFSET + i] = tilt_rate[i];
-        }
         for j in 0..ns {
             let act = Actuator {
                 params: self.surface_actuators[j],
@@ -404,6 +403,8 @@ impl TiltRotor {
 
 /// What [`TiltRotor::evaluate`] returns besides the derivative: the outputs, or nothing.
 trait OutputKind {
+    /// Whether the outputs are built (the per-rotor outputs are kept only then).
+    const WANTED: bool;
     /// The returned value.
     type Out;
     /// Builds the value (calling `build` only when outputs are wanted).
@@ -414,6 +415,7 @@ trait OutputKind {
 struct NoOutputs;
 
 impl OutputKind for NoOutputs {
+    const WANTED: bool = false;
     type Out = ();
     fn make(_build: impl FnOnce() -> Outputs) -> Self::Out {}
 }
@@ -422,6 +424,7 @@ impl OutputKind for NoOutputs {
 struct WithOutputs;
 
 impl OutputKind for WithOutputs {
+    const WANTED: bool = true;
     type Out = Outputs;
     fn make(build: impl FnOnce() -> Outputs) -> Self::Out {
         build()
