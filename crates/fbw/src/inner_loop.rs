@@ -13,7 +13,8 @@
 //!                 and 0
 //! ```
 //! `M_damp = ½ ρ V S (b² c_lp p, c̄² c_mq q, b² c_nr r) / 2` is the airframe's rate
-//! damping; a fraction `k_d` of it is cancelled so that the designed rate dynamics hold
+//! damping, plus the pitch stiffness `½ ρ V² S c̄ c_mα (α − α₀)` while an α measurement is
+//! valid (α₀ the first valid α after engagement); a fraction `k_d` of it is cancelled so that the designed rate dynamics hold
 //! at every airspeed (the airspeed-scheduled damper of METHODS §3.3). The force request
 //! comes from the level above (the velocity level, or a thrust hold); the moments have
 //! priority through the allocator's virtual-control weights.
@@ -78,11 +79,14 @@ pub struct SurfaceScheduleParams {
     pub fade_width_mps: f64,
 }
 
-/// Airframe rate-damping estimate cancelled by the rate level.
+/// Airframe rate damping and pitch stiffness cancelled by the rate level.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DampingParams {
     /// `c_lp`, `c_mq`, `c_nr` of the airframe (per `p b / 2V`, `q c̄ / 2V`, `r b / 2V`).
     pub coefficients: [f64; 3],
+    /// `∂c_m/∂α` \[1/rad\] (negative: statically stable); cancelled with the measured α
+    /// against its value at engagement while the α measurement is valid.
+    pub pitch_stiffness_per_rad: f64,
     /// Fraction cancelled (0 … 1).
     pub fraction: f64,
 }
@@ -128,6 +132,8 @@ pub struct InnerLoopInput {
     pub attitude_rad: [f64; 2],
     /// Measured airspeed \[m/s\].
     pub airspeed_mps: f64,
+    /// Measured angle of attack \[rad\] (NaN when the vane is not valid).
+    pub alpha_rad: f64,
     /// Requested body force X, Z of the propellers and surfaces \[N\].
     pub force_request_n: [f64; 2],
     /// Preferred tilt of each engine \[rad\] (NaN: stay where it is).
@@ -184,6 +190,7 @@ pub struct InnerLoop {
     limits: ActuatorLimits<ACTUATORS>,
     b: Effectiveness,
     moment_offset_nm: Vector3<f64>,
+    alpha_trim_rad: f64,
     airspeed_mps: f64,
     saturated: [bool; 3],
     dt_s: f64,
@@ -327,6 +334,7 @@ impl InnerLoop {
             limits,
             b: Effectiveness::zeros(),
             moment_offset_nm: Vector3::zeros(),
+            alpha_trim_rad: f64::NAN,
             airspeed_mps: 0.0,
             saturated: [false; 3],
             dt_s,
@@ -375,6 +383,7 @@ impl InnerLoop {
         );
         self.airspeed_mps = finite_or(airspeed_mps, 0.0).max(0.0);
         self.saturated = [false; 3];
+        self.alpha_trim_rad = f64::NAN;
         self.allocator.reset();
         let v = self.virtual_controls(&self.limits.position);
         self.moment_offset_nm = Vector3::new(v[0], v[1], v[2]);
@@ -480,7 +489,22 @@ impl InnerLoop {
             q_v * veh.chord_m * veh.chord_m * d.coefficients[1] * w[1],
             q_v * veh.span_m * veh.span_m * d.coefficients[2] * w[2],
         );
-        let moment = rate.moment_request_b_nm - damping * d.fraction + self.moment_offset_nm;
+        // The pitch stiffness against α at the first valid α after engagement.
+        let mut stiffness = 0.0;
+        if input.alpha_rad.is_finite() && input.alpha_rad.abs() < 1.0 {
+            if !self.alpha_trim_rad.is_finite() {
+                self.alpha_trim_rad = input.alpha_rad;
+            }
+            stiffness = 2.0
+                * q_v
+                * self.airspeed_mps
+                * veh.chord_m
+                * d.pitch_stiffness_per_rad
+                * (input.alpha_rad - self.alpha_trim_rad);
+        }
+        let moment = rate.moment_request_b_nm
+            - (damping + Vector3::new(0.0, stiffness, 0.0)) * d.fraction
+            + self.moment_offset_nm;
 
         let request = VirtualControls::new(
             moment[0],

@@ -98,6 +98,7 @@ fn params() -> InnerLoopParams {
         },
         damping: DampingParams {
             coefficients: [-0.5, -12.0, -0.1],
+            pitch_stiffness_per_rad: -0.6,
             fraction: 0.8,
         },
     }
@@ -119,6 +120,7 @@ fn input(mode: InnerMode) -> InnerLoopInput {
         omega_b_radps: Vector3::zeros(),
         attitude_rad: [0.0; 2],
         airspeed_mps: 0.0,
+        alpha_rad: f64::NAN,
         force_request_n: [0.0, -100.0],
         preferred_tilt_rad: [core::f64::consts::FRAC_PI_2; MAX_ENGINES],
         failed: [false; ACTUATORS],
@@ -202,6 +204,7 @@ proptest! {
             i.omega_b_radps = Vector3::new(maybe_nan(omega[0], m(3)), maybe_nan(omega[1], m(4)), maybe_nan(omega[2], m(5)));
             i.attitude_rad = [maybe_nan(att[0], m(6)), maybe_nan(att[1], m(7))];
             i.airspeed_mps = maybe_nan(v, m(8));
+            i.alpha_rad = maybe_nan(att[1] * 0.3, m(14));
             i.force_request_n = [maybe_nan(0.0, m(9)), maybe_nan(fz, m(10))];
             if m(11) {
                 i.preferred_tilt_rad = [f64::NAN; MAX_ENGINES];

@@ -372,6 +372,7 @@ pub fn fbw_data(aircraft: &Aircraft) -> Result<FbwData> {
         },
         damping: DampingParams {
             coefficients: [aero.c_lp, aero.c_mq, aero.c_nr],
+            pitch_stiffness_per_rad: aero.c_p * aero.c_l_per_rad,
             fraction: file.damping_cancel_fraction,
         },
     };

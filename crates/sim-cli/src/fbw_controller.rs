@@ -215,6 +215,7 @@ impl Controller for FbwController {
             omega_b_radps: omega,
             attitude_rad: attitude,
             airspeed_mps: airspeed,
+            alpha_rad: nan_unless(sensors.alpha_rad.valid, sensors.alpha_rad.value),
             force_request_n: [
                 self.force_hold_n[0],
                 self.force_hold_n[1] * self.trim_cos / c,
