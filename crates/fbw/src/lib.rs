@@ -19,6 +19,16 @@
 //!   ([`SurfaceInversion`](allocation::SurfaceInversion)), the propeller pseudo-inverse
 //!   over `C_prop` with the quadratic correction and the `n_min` fade, and the sequential
 //!   surfaces-first scheme.
+//! - [`effectiveness`] (METHODS §3.1–3.2): the on-board model of the propeller and
+//!   surface forces and moments and their derivatives in every rotor speed, tilt (any
+//!   tilt axis) and surface, the `B` of the allocation.
+//! - [`reference_model`], [`rate_level`], [`attitude_level`] (METHODS §3.3–3.4): the
+//!   second-order reference models (exact discretization), the rate level (dynamic
+//!   inversion of the rotational dynamics, PI, actuator-lag feed-forward), roll and pitch
+//!   hold with turn coordination.
+//! - [`inner_loop`]: the three levels in one step — attitude or rate command to actuator
+//!   commands through the WLS allocator over all actuators, with anti-windup, failed
+//!   actuators and the sensor fallbacks reported in its status.
 //!
 //! # Example
 //! A 6.5 Hz structural mode on a roll-rate signal at 100 Hz is removed by the notch,
