@@ -48,7 +48,6 @@ use fbw::inner_loop::{AllocationParams, DampingParams, InnerLoopParams, SurfaceS
 use fbw::rate_level::RateLevelParams;
 use fbw::reference_model::ReferenceModelParams;
 use fdm_core::propeller::RotorInflow;
-use fdm_core::rotor_coupling::{couple, RotorMotion};
 use fdm_core::{Matrix3, Vector3};
 use serde::Deserialize;
 use std::path::Path;
@@ -197,26 +196,7 @@ pub fn fbw_data(aircraft: &Aircraft) -> Result<FbwData> {
     }
     // Whole vehicle at the hover tilts.
     let tilts = aircraft.hover_tilts_rad();
-    let bodies: Vec<_> = model.rotors[..n].iter().map(|r| r.body).collect();
-    let motions: Vec<RotorMotion> = (0..n)
-        .map(|i| RotorMotion {
-            tilt_rad: tilts[i],
-            ..RotorMotion::default()
-        })
-        .collect();
-    let poses: Vec<_> = bodies
-        .iter()
-        .zip(&motions)
-        .map(|(b, m)| b.pose(m))
-        .collect();
-    let whole = couple(
-        &model.airframe,
-        &bodies,
-        &motions,
-        &poses,
-        &Vector3::zeros(),
-    )
-    .mass;
+    let whole = crate::aircraft_report::mass_at(model, &tilts[..n]);
 
     let rho = FBW_DENSITY_KGPM3;
     let blank_engine = EngineModel {
