@@ -140,6 +140,10 @@ pub struct InnerLoopInput {
     pub preferred_tilt_rad: [f64; MAX_ENGINES],
     /// Actuators known to have failed (speeds, tilts, surfaces, as in the actuator vector).
     pub failed: [bool; ACTUATORS],
+    /// Flight-test excitation added to the moment request after the levels, L M N
+    /// \[N·m\]: the loop-break point of frequency sweeps for stability margins. Zero in
+    /// normal flight; a non-finite entry counts as zero.
+    pub excitation_nm: [f64; 3],
 }
 
 /// Status of one step.
@@ -168,7 +172,7 @@ pub struct InnerLoopOutput {
     pub tilt_cmd_rad: [f64; MAX_ENGINES],
     /// Surface commands \[rad\] (first `surface_count` used).
     pub surface_cmd_rad: [f64; MAX_SURFACES],
-    /// The virtual-control request (L, M, N, X, Z).
+    /// The virtual-control request (L, M, N, X, Z), the excitation included.
     pub request: VirtualControls,
     /// What the commands achieve according to the on-board model.
     pub achieved: VirtualControls,
@@ -502,9 +506,15 @@ impl InnerLoop {
                 * d.pitch_stiffness_per_rad
                 * (input.alpha_rad - self.alpha_trim_rad);
         }
+        let excitation = Vector3::new(
+            finite_or(input.excitation_nm[0], 0.0),
+            finite_or(input.excitation_nm[1], 0.0),
+            finite_or(input.excitation_nm[2], 0.0),
+        );
         let moment = rate.moment_request_b_nm
             - (damping + Vector3::new(0.0, stiffness, 0.0)) * d.fraction
-            + self.moment_offset_nm;
+            + self.moment_offset_nm
+            + excitation;
 
         let request = VirtualControls::new(
             moment[0],

@@ -124,6 +124,7 @@ fn input(mode: InnerMode) -> InnerLoopInput {
         force_request_n: [0.0, -100.0],
         preferred_tilt_rad: [core::f64::consts::FRAC_PI_2; MAX_ENGINES],
         failed: [false; ACTUATORS],
+        excitation_nm: [0.0; 3],
     }
 }
 
@@ -211,6 +212,7 @@ proptest! {
             }
             if m(12) { i.omega_b_radps[0] = f64::INFINITY; }
             if m(13) { i.airspeed_mps = f64::NEG_INFINITY; }
+            i.excitation_nm = [maybe_nan(fz, m(15)), if m(9) { f64::INFINITY } else { 0.0 }, cmd[2] * 100.0];
             i.failed[(failed as usize) % ACTUATORS] = failed % 3 == 0;
             if failed % 5 == 0 { i.failed[SURFACE_OFFSET] = true; }
             let out = lp.step(&i);

@@ -50,6 +50,7 @@ fn main() {
                 force_request_n: [force[3], force[4]],
                 preferred_tilt_rad: [f64::NAN; MAX_ENGINES],
                 failed: [false; ACTUATORS],
+                excitation_nm: [0.0; 3],
             };
             black_box(inner.step(black_box(&input)));
         }

@@ -21,7 +21,7 @@
 //! actuator_lag_s = 0.05                         # lag the feed-forward anticipates
 //! attitude_limit_deg = [30.0, 25.0]             # full stick in attitude mode (Φ, Θ)
 //! attitude_natural_frequency_radps = 8.4        # rise ≈ 3.36 / ω_n = 0.4 s, ζ = 1
-//! attitude_kp_per_s = [3.0, 3.0]
+//! attitude_kp_per_s = [1.5, 2.5]              # phase margins: `tiltsim margins`
 //! attitude_ki_per_s2 = [0.5, 0.5]
 //! attitude_integrator_limit_degps = [10.0, 10.0]
 //! yaw_rate_natural_frequency_radps = 16.0       # yaw-rate model in attitude mode
@@ -129,7 +129,7 @@ impl Default for FbwFile {
             actuator_lag_s: 0.05,
             attitude_limit_deg: [30.0, 25.0],
             attitude_natural_frequency_radps: 8.4,
-            attitude_kp_per_s: [3.0, 3.0],
+            attitude_kp_per_s: [1.5, 2.5],
             attitude_ki_per_s2: [0.5, 0.5],
             attitude_integrator_limit_degps: [10.0, 10.0],
             yaw_rate_natural_frequency_radps: 16.0,

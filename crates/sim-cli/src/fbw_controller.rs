@@ -62,6 +62,7 @@ pub struct FbwController {
     force_hold_n: [f64; 2],
     trim_cos: f64,
     trim_tilt_rad: [f64; MAX_ENGINES],
+    excitation_nm: [f64; 3],
     last: Option<InnerLoopOutput>,
 }
 
@@ -103,8 +104,20 @@ impl FbwController {
             force_hold_n: [0.0; 2],
             trim_cos: 1.0,
             trim_tilt_rad: [0.0; MAX_ENGINES],
+            excitation_nm: [0.0; 3],
             last: None,
         })
+    }
+
+    /// The FBW data flown.
+    pub fn data(&self) -> &FbwData {
+        &self.data
+    }
+
+    /// Sets the flight-test excitation added to the moment request from the next tick on
+    /// ([`InnerLoopInput::excitation_nm`]; [`crate::loop_margins`] sweeps with it).
+    pub fn set_excitation(&mut self, moment_nm: [f64; 3]) {
+        self.excitation_nm = moment_nm;
     }
 
     /// The last inner-loop output.
@@ -222,6 +235,7 @@ impl Controller for FbwController {
             ],
             preferred_tilt_rad: preferred,
             failed: failed_actuators(&pilot.actuator_health),
+            excitation_nm: self.excitation_nm,
         };
         let out = self.inner.step(&input);
         let mut cmd = self.initial;

@@ -25,6 +25,8 @@ pub mod fbw_config;
 pub mod fbw_controller;
 pub mod linear_model;
 pub mod log_mcap;
+pub mod loop_margins;
+pub mod margins_cli;
 pub mod output;
 pub mod plot;
 pub mod read_mcap;

@@ -3,7 +3,8 @@
 //! tools and writing the trajectories to `out/checkcases/`. `tiltsim aircraft <file>`
 //! checks an aircraft definition and prints its derived properties; `tiltsim trim`,
 //! `linearize` and `envelope` trim it, linearize it and map its level-flight envelope;
-//! `tiltsim run <scenario>…` flies scenarios in the loop.
+//! `tiltsim run <scenario>…` flies scenarios in the loop; `tiltsim margins <scenario>…`
+//! measures the FBW loops' stability margins.
 use clap::{Parser, Subcommand};
 use sim_cli::checkcase_report::{comparison_table, default_cases, run_case};
 use std::path::PathBuf;
@@ -46,6 +47,9 @@ enum Command {
     /// Fly scenario files in the loop with the flight code: log (MCAP), figure, summary;
     /// or a Monte Carlo campaign over seeds (--monte-carlo N).
     Run(sim_cli::run_cli::RunArgs),
+    /// Stability margins of the FBW loops: frequency sweeps of the loop broken at the
+    /// moment requests and rotor-speed commands, flown in the loop; Bode plot and table.
+    Margins(sim_cli::margins_cli::MarginsArgs),
 }
 
 fn aircraft(files: Vec<PathBuf>) -> Result<bool, sim_cli::Error> {
@@ -112,6 +116,7 @@ fn main() -> ExitCode {
         Some(Command::Aircraft { files }) => aircraft(files),
         Some(Command::Trim(cmd)) => sim_cli::trim_cli::run(cmd),
         Some(Command::Run(args)) => sim_cli::run_cli::run_command(args),
+        Some(Command::Margins(args)) => sim_cli::margins_cli::run_margins(args),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,

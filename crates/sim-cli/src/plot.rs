@@ -30,6 +30,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
 use typeset::Typeset;
 
+pub mod bode;
 pub mod envelope;
 mod typeset;
 
