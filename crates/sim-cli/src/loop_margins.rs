@@ -12,12 +12,16 @@
 //! ```
 //!
 //! with `U_c`, `U` the discrete Fourier coefficients of `u_c` and `u` at the controller's
-//! ticks over whole periods of the excitation after a settling time. The multisine has
+//! ticks over whole periods of the excitation after a settling time. The sensors keep
+//! their rates, delays, biases and quantization but lose their random errors unless asked
+//! (noise is uncorrelated with the excitation and only blurs the estimate). The multisine has
 //! equal-amplitude harmonics of `ω₀ = 2π / T` with Schroeder phases
 //! `φ_j = −π j (j − 1) / n` (a low crest factor); `T` is a whole number of controller
 //! ticks, so the transform is exact for the excited lines.
 //!
-//! Margins: the phase margin `180° + ∠L` where `|L|` crosses 1 (gain crossover) and the
+//! Margins: the phase margin `180° − |∠L|` (∠L wrapped to ±180°: the angle between `L`
+//! and the critical point −1; the closed loop is stable, as flown) where `|L|` crosses 1
+//! (gain crossover) and the
 //! gain margin `−20 log₁₀ |L|` where the unwrapped phase crosses −180° with `|L| < 1`
 //! (phase crossover; crossings with `|L| > 1` give the gain-reduction margin), each
 //! interpolated linearly in `log ω` between neighbouring excited frequencies; the
@@ -82,6 +86,12 @@ pub struct SweepOptions {
     pub moment_accel_radps2: f64,
     /// Amplitude of each harmonic at a rotor-speed break point \[rev/s\].
     pub speed_revps: f64,
+    /// Keep the sensors' random errors (noise, random walks, dropouts). Off by default:
+    /// the margins are those of the loop's dynamics (rates, delays, filters, the
+    /// nonlinear plant about its trim), and noise only blurs the estimate — in cruise,
+    /// where the α-vane and pitot noise reach the pitch moment through the stiffness
+    /// cancellation, badly.
+    pub sensor_noise: bool,
 }
 
 impl Default for SweepOptions {
@@ -98,6 +108,7 @@ impl Default for SweepOptions {
             settle_s: 2.0,
             moment_accel_radps2: 0.2,
             speed_revps: 0.5,
+            sensor_noise: false,
         }
     }
 }
@@ -185,9 +196,9 @@ impl LoopResponse {
             if (g[k - 1] >= 0.0) != (g[k] >= 0.0) {
                 let f = g[k - 1] / (g[k - 1] - g[k]);
                 let phase = p[k - 1] + f * (p[k] - p[k - 1]);
-                // Distance to the nearest odd multiple of 180° below it.
-                let pm = (phase + 180.0).rem_euclid(360.0);
-                let pm = if pm > 180.0 { pm - 360.0 } else { pm };
+                // Angular distance from the critical point −1.
+                let wrapped = (phase + 180.0).rem_euclid(360.0) - 180.0;
+                let pm = 180.0 - wrapped.abs();
                 if pm < m.phase_margin_deg {
                     m.phase_margin_deg = pm;
                     m.gain_crossover_radps = (w[k - 1] + f * (w[k] - w[k - 1])).exp();
@@ -369,7 +380,8 @@ impl Controller for Excited<'_> {
 }
 
 /// Flies `scenario` (its initial condition, sensors and wind; its duration replaced by
-/// the sweep's) with its FBW controller broken at `point`, and returns `L(jω)`.
+/// the sweep's; the sensors' random errors removed unless [`SweepOptions::sensor_noise`])
+/// with its FBW controller broken at `point`, and returns `L(jω)`.
 pub fn sweep(scenario: &Scenario, point: BreakPoint, opts: &SweepOptions) -> Result<LoopResponse> {
     let bad = |key: &str, reason: String| Error::config(&scenario.path, key, reason);
     if scenario.controller_kind != "fbw" {
@@ -423,6 +435,9 @@ pub fn sweep(scenario: &Scenario, point: BreakPoint, opts: &SweepOptions) -> Res
     // The recorded window starts on a controller tick after the settling time.
     let record_from_s = (opts.settle_s / period_s_ctl).ceil() * period_s_ctl;
     let mut s = scenario.clone();
+    if !opts.sensor_noise {
+        s.sensors = s.sensors.without_random_errors();
+    }
     s.duration_s = record_from_s + opts.periods as f64 * period_s + 0.5 * period_s_ctl;
     let mut c = Excited {
         fbw,

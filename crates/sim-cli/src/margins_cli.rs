@@ -35,6 +35,12 @@ pub struct MarginsArgs {
     /// of the axis' inertia \[rad/s²\].
     #[arg(long, default_value_t = 0.2)]
     pub accel: f64,
+    /// Periods of the multisine averaged (each 12.8 s).
+    #[arg(long, default_value_t = 2)]
+    pub periods: usize,
+    /// Keep the sensors' noise, random walks and dropouts (default: removed).
+    #[arg(long = "with-noise")]
+    pub with_noise: bool,
 }
 
 /// Whether both margins meet the requirement (a lower gain margin too).
@@ -123,6 +129,8 @@ pub fn run_margins(args: MarginsArgs) -> Result<bool> {
         .collect::<Result<Vec<_>>>()?;
     let opts = SweepOptions {
         moment_accel_radps2: args.accel,
+        periods: args.periods,
+        sensor_noise: args.with_noise,
         ..SweepOptions::default()
     };
     let mut all_ok = true;

@@ -381,6 +381,40 @@ impl Checker<'_> {
 }
 
 impl SensorSuiteConfig {
+    /// The same sensors without their random errors: every noise variance, random walk
+    /// and dropout probability zero; rates, delays, biases and quantization kept (what
+    /// a linear analysis of the loop, such as a margin sweep, should see).
+    pub fn without_random_errors(&self) -> Self {
+        let mut c = self.clone();
+        let i = &mut c.imu;
+        i.dropout_probability = 0.0;
+        i.gyro_noise_variance_rad2ps2 = [0.0; 3];
+        i.gyro_random_walk_radps_per_sqrt_s = [0.0; 3];
+        i.accel_noise_variance_m2ps4 = [0.0; 3];
+        i.accel_random_walk_mps2_per_sqrt_s = [0.0; 3];
+        i.attitude_noise_variance_rad2 = [0.0; 3];
+        i.attitude_random_walk_rad_per_sqrt_s = [0.0; 3];
+        let p = &mut c.pitot;
+        p.dropout_probability = 0.0;
+        p.noise_variance_m2ps2 = 0.0;
+        p.random_walk_mps_per_sqrt_s = 0.0;
+        let b = &mut c.barometer;
+        b.dropout_probability = 0.0;
+        b.noise_variance_m2 = 0.0;
+        b.random_walk_m_per_sqrt_s = 0.0;
+        let a = &mut c.alpha_vane;
+        a.dropout_probability = 0.0;
+        a.noise_variance_rad2 = 0.0;
+        a.random_walk_rad_per_sqrt_s = 0.0;
+        let g = &mut c.gps;
+        g.dropout_probability = 0.0;
+        g.position_noise_variance_m2 = [0.0; 3];
+        g.position_random_walk_m_per_sqrt_s = [0.0; 3];
+        g.velocity_noise_variance_m2ps2 = [0.0; 3];
+        g.velocity_random_walk_mps_per_sqrt_s = [0.0; 3];
+        c
+    }
+
     /// Checks every value (rates positive, variances, densities and steps non-negative,
     /// biases finite, delays at most [`MAX_DELAY_SAMPLES`], probabilities in [0, 1]);
     /// errors name `file` and the dotted key.
