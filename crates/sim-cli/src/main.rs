@@ -50,6 +50,9 @@ enum Command {
     /// Stability margins of the FBW loops: frequency sweeps of the loop broken at the
     /// moment requests and rotor-speed commands, flown in the loop; Bode plot and table.
     Margins(sim_cli::margins_cli::MarginsArgs),
+    /// Monte Carlo robustness of the FBW: rate steps on sampled aircraft (inertia ±10 %,
+    /// CG ±40 mm, actuator lags ±30 %, propeller coefficients ±10 %).
+    Robustness(sim_cli::robustness_cli::RobustnessArgs),
 }
 
 fn aircraft(files: Vec<PathBuf>) -> Result<bool, sim_cli::Error> {
@@ -117,6 +120,7 @@ fn main() -> ExitCode {
         Some(Command::Trim(cmd)) => sim_cli::trim_cli::run(cmd),
         Some(Command::Run(args)) => sim_cli::run_cli::run_command(args),
         Some(Command::Margins(args)) => sim_cli::margins_cli::run_margins(args),
+        Some(Command::Robustness(args)) => sim_cli::robustness_cli::run_robustness(args),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,

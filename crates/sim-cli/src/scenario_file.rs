@@ -573,6 +573,12 @@ impl Scenario {
         build(path, text, file)
     }
 
+    /// Checks a scenario file edited in memory (`text`: the file it was read from, kept
+    /// for the log's metadata).
+    pub fn from_parsed(path: &Path, text: &str, file: ScenarioFile) -> Result<Self> {
+        build(path, text, file)
+    }
+
     /// The same scenario with another seed (sensor noise, dropouts and turbulence
     /// re-drawn).
     pub fn with_seed(&self, seed: u64) -> Self {

@@ -2,6 +2,7 @@
 //! rate steps against METHODS §3.3 (rise < 0.25 s, overshoot < 5 %, settling ≤ 1 s),
 //! attitude steps (rise ≈ 0.4 s, overshoot small), a rotor failure in hover with the
 //! attitude held, and NaN sensors never producing non-finite or out-of-limit commands.
+use sim_cli::fbw_robustness::{step_metrics, StepMetrics};
 use sim_cli::run_cli::controller_for;
 use sim_cli::scenario_file::Scenario;
 use sim_cli::sil_run::{run, RunOptions, RunOutcome};
@@ -32,35 +33,8 @@ fn col<'a>(o: &'a RunOutcome, name: &str) -> &'a [f64] {
     o.trajectory.column(name).unwrap()
 }
 
-struct StepMetrics {
-    rise_s: f64,
-    overshoot: f64,
-    settling_s: f64,
-}
-
-/// 10–90 % rise, overshoot and 5 % settling of `signal` after a step of `amplitude` at
-/// `t0`, over `window_s`.
 fn metrics(o: &RunOutcome, signal: &str, t0: f64, amplitude: f64, window_s: f64) -> StepMetrics {
-    let t = col(o, "time");
-    let y = col(o, signal);
-    let k0 = t.iter().rposition(|&x| x <= t0).unwrap();
-    let d: Vec<f64> = y.iter().map(|v| (v - y[k0]) / amplitude).collect();
-    let post: Vec<usize> = (0..t.len())
-        .filter(|&k| t[k] > t0 && t[k] <= t0 + window_s)
-        .collect();
-    let first = |level: f64| post.iter().copied().find(|&k| d[k] >= level).map(|k| t[k]);
-    let rise_s = first(0.9).unwrap() - first(0.1).unwrap();
-    let overshoot = post.iter().map(|&k| d[k]).fold(f64::MIN, f64::max) - 1.0;
-    let settling_s = post
-        .iter()
-        .filter(|&&k| (d[k] - 1.0).abs() > 0.05)
-        .map(|&k| t[k] - t0)
-        .fold(0.0, f64::max);
-    StepMetrics {
-        rise_s,
-        overshoot,
-        settling_s,
-    }
+    step_metrics(col(o, "time"), col(o, signal), t0, amplitude, window_s)
 }
 
 #[test]
