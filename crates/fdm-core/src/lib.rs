@@ -30,6 +30,8 @@ pub mod quaternion;
 pub mod random;
 pub mod rigid_body;
 pub mod rotor_coupling;
+pub mod stitch_table;
+pub mod stitched;
 pub mod tiltrotor;
 pub mod trim;
 pub mod wind;

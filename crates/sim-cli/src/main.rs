@@ -46,6 +46,9 @@ enum Command {
     /// Fly scenario files in the loop with the flight code: log (MCAP), figure, summary;
     /// or a Monte Carlo campaign over seeds (--monte-carlo N).
     Run(sim_cli::run_cli::RunArgs),
+    /// Stitched-model tables: synthesize, build from an aircraft, inspect.
+    #[command(subcommand)]
+    Stitch(sim_cli::stitch_cli::StitchCommand),
 }
 
 fn aircraft(files: Vec<PathBuf>) -> Result<bool, sim_cli::Error> {
@@ -112,6 +115,7 @@ fn main() -> ExitCode {
         Some(Command::Aircraft { files }) => aircraft(files),
         Some(Command::Trim(cmd)) => sim_cli::trim_cli::run(cmd),
         Some(Command::Run(args)) => sim_cli::run_cli::run_command(args),
+        Some(Command::Stitch(cmd)) => sim_cli::stitch_cli::run(cmd),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,
