@@ -37,7 +37,7 @@
 //! No allocation: the blended matrix and the vectors live in a workspace slice of
 //! [`workspace_len`] f64 that the caller lends. Nothing panics: size mismatches are a
 //! [`PlantError`].
-use crate::stitch_table::{f64_at, AxisKind, Table, MAX_AXES, RIGID_STATES};
+use crate::stitch_table::{AxisKind, Table, MAX_AXES, RIGID_STATES};
 use libm::{cos, exp, sin, sqrt, tan};
 use nalgebra::{Matrix3, Vector3};
 
@@ -46,10 +46,78 @@ pub const DEFAULT_FILTER_OMEGA_RADPS: f64 = 0.2;
 /// Most corners of a grid cell.
 pub const MAX_CORNERS: usize = 1 << MAX_AXES;
 
-/// The f64 of workspace a plant over `table` needs.
+/// The f64 of workspace a plant over `table` needs: the blended `[A B]`, the partial
+/// blends over the external axes (one per corner of the state axes, see
+/// [`StitchedPlant::begin_step`]) and three vectors.
 pub fn workspace_len(table: &Table<'_>) -> usize {
     let (n_x, n_z) = (table.n_x(), table.n_x() + table.n_u());
-    n_x * n_z + 2 * n_z + n_x
+    n_x * n_z * (1 + partial_count(table)) + 2 * n_z + n_x
+}
+
+/// Partial blends kept: `2^(state axes)` when the table has an external axis, else 0.
+fn partial_count(table: &Table<'_>) -> usize {
+    let (mut n_state, mut n_ext) = (0, 0);
+    for a in 0..table.n_axes() {
+        match table.axis(a).map(|x| x.kind) {
+            Some(AxisKind::External) => n_ext += 1,
+            Some(_) => n_state += 1,
+            None => {}
+        }
+    }
+    if n_ext > 0 {
+        1 << n_state
+    } else {
+        0
+    }
+}
+
+/// `dst += w · src` with `src` little-endian f64 bytes.
+#[inline]
+fn axpy_bytes(dst: &mut [f64], w: f64, src: &[u8]) {
+    for (d, c) in dst.iter_mut().zip(src.chunks_exact(8)) {
+        let b: [u8; 8] = c.try_into().unwrap_or([0; 8]);
+        *d += w * f64::from_le_bytes(b);
+    }
+}
+
+/// `dst = Σ w_k src_k` over up to four sources in one pass (fewer: zero-padded).
+fn blend_into(dst: &mut [f64], w: &[f64], src: &[&[f64]]) {
+    match (w, src) {
+        ([w0], [s0]) => {
+            for (d, a) in dst.iter_mut().zip(*s0) {
+                *d = w0 * a;
+            }
+        }
+        ([w0, w1], [s0, s1]) => {
+            for ((d, a), b) in dst.iter_mut().zip(*s0).zip(*s1) {
+                *d = w0 * a + w1 * b;
+            }
+        }
+        ([w0, w1, w2], [s0, s1, s2]) => {
+            for (((d, a), b), c) in dst.iter_mut().zip(*s0).zip(*s1).zip(*s2) {
+                *d = w0 * a + w1 * b + w2 * c;
+            }
+        }
+        ([w0, w1, w2, w3], [s0, s1, s2, s3]) => {
+            for ((((d, a), b), c), e) in dst.iter_mut().zip(*s0).zip(*s1).zip(*s2).zip(*s3) {
+                *d = w0 * a + w1 * b + w2 * c + w3 * e;
+            }
+        }
+        _ => {
+            dst.fill(0.0);
+            for (&wk, sk) in w.iter().zip(src) {
+                axpy(dst, wk, sk);
+            }
+        }
+    }
+}
+
+/// `dst += w · src`.
+#[inline]
+fn axpy(dst: &mut [f64], w: f64, src: &[f64]) {
+    for (d, s) in dst.iter_mut().zip(src) {
+        *d += w * s;
+    }
 }
 
 /// Why the plant cannot be built or evaluated.
@@ -165,6 +233,7 @@ pub struct StitchedPlant<'a, 'w> {
     j_inv: Matrix3<f64>,
     extrapolation: [Extrapolation; MAX_AXES],
     matrix_corners: usize,
+    partial_key: Option<[(usize, u64); MAX_AXES]>,
 }
 
 impl<'a, 'w> StitchedPlant<'a, 'w> {
@@ -198,6 +267,7 @@ impl<'a, 'w> StitchedPlant<'a, 'w> {
             j_inv,
             extrapolation: [Extrapolation::NONE; MAX_AXES],
             matrix_corners: 0,
+            partial_key: None,
         })
     }
 
@@ -288,23 +358,113 @@ impl<'a, 'w> StitchedPlant<'a, 'w> {
     }
 
     /// `[A B]` at the filtered point, into the workspace.
+    ///
+    /// Without external axes: the sum over the cell's corners. With them: the corners
+    /// are first reduced over the external axes into one partial blend per corner of the
+    /// state axes (airspeed, altitude), kept while the external values and the state
+    /// axes' cell stay the same, and the step blends only those partials — the same sum
+    /// in a different order, `2^(state axes)` matrices per step instead of `2^nρ`.
     fn blend(&mut self, x: &[f64]) {
         let rho = self.rho(x, self.v_filtered_mps);
-        let c = corners(&self.table, &rho);
-        let len = self.table.n_x() * (self.table.n_x() + self.table.n_u());
-        let ab = match self.work.get_mut(..len) {
-            Some(s) => s,
-            None => return,
-        };
-        ab.fill(0.0);
-        for k in 0..c.count {
-            let w = c.weights[k];
-            let src = self.table.ab_bytes(c.points[k]);
-            for (d, s) in ab.iter_mut().zip(src.chunks_exact(8)) {
-                *d += w * f64_at(s, 0);
+        let n_x = self.table.n_x();
+        let len = n_x * (n_x + self.table.n_u());
+        let n_part = partial_count(&self.table);
+        if n_part == 0 {
+            let c = corners(&self.table, &rho);
+            let Some(ab) = self.work.get_mut(..len) else {
+                return;
+            };
+            ab.fill(0.0);
+            for k in 0..c.count {
+                axpy_bytes(ab, c.weights[k], self.table.ab_bytes(c.points[k]));
+            }
+            self.matrix_corners = c.count;
+            return;
+        }
+        // Cells and weights per axis; the key of the partial blends.
+        let n = self.table.n_axes();
+        let mut cell = [(0usize, 0.0f64); MAX_AXES];
+        let mut key = [(0usize, 0u64); MAX_AXES];
+        let mut is_ext = [false; MAX_AXES];
+        let mut strides = [0usize; MAX_AXES];
+        let mut stride = 1usize;
+        for a in (0..n).rev() {
+            if let Some(ax) = self.table.axis(a) {
+                cell[a] = ax.locate(rho[a]);
+                is_ext[a] = ax.kind == AxisKind::External;
+                key[a] = (cell[a].0, if is_ext[a] { cell[a].1.to_bits() } else { 0 });
+                strides[a] = stride;
+                stride = stride.saturating_mul(ax.len());
             }
         }
-        self.matrix_corners = c.count;
+        let (ab, rest) = self.work.split_at_mut(len);
+        let Some(parts) = rest.get_mut(..len * n_part) else {
+            return;
+        };
+        let state_axes: [usize; MAX_AXES] = {
+            let mut s = [0; MAX_AXES];
+            let mut k = 0;
+            for (a, &e) in is_ext.iter().enumerate().take(n) {
+                if !e {
+                    s[k] = a;
+                    k += 1;
+                }
+            }
+            s
+        };
+        let n_state = n_part.trailing_zeros() as usize;
+        if self.partial_key != Some(key) {
+            // Rebuild: partial s = Σ over the external corners e of w_e A(s, e).
+            for (sbits, part) in parts.chunks_exact_mut(len).enumerate() {
+                part.fill(0.0);
+                for ebits in 0..(1usize << n) {
+                    // Only corners whose state-axis bits are those of `sbits`.
+                    let mut w = 1.0;
+                    let mut p = 0usize;
+                    let mut skip = false;
+                    let mut si = 0;
+                    for a in 0..n {
+                        let hi = if is_ext[a] {
+                            ebits >> a & 1 == 1
+                        } else {
+                            let h = sbits >> si & 1 == 1;
+                            si += 1;
+                            if (ebits >> a & 1 == 1) != h {
+                                skip = true;
+                            }
+                            h
+                        };
+                        if is_ext[a] {
+                            let t = cell[a].1;
+                            w *= if hi { t } else { 1.0 - t };
+                        }
+                        p += (cell[a].0 + usize::from(hi)) * strides[a];
+                    }
+                    if !skip && w != 0.0 {
+                        axpy_bytes(part, w, self.table.ab_bytes(p));
+                    }
+                }
+            }
+            self.partial_key = Some(key);
+        }
+        // One pass over `ab` with every partial of non-zero weight (at most four).
+        let mut ws = [0.0f64; 4];
+        let mut ps: [&[f64]; 4] = [&[]; 4];
+        let mut used = 0;
+        for (sbits, part) in parts.chunks_exact(len).enumerate() {
+            let mut w = 1.0;
+            for (si, &a) in state_axes.iter().enumerate().take(n_state) {
+                let t = cell[a].1;
+                w *= if sbits >> si & 1 == 1 { t } else { 1.0 - t };
+            }
+            if w != 0.0 && used < 4 {
+                ws[used] = w;
+                ps[used] = part;
+                used += 1;
+            }
+        }
+        blend_into(ab, &ws[..used], &ps[..used]);
+        self.matrix_corners = used;
     }
 
     /// `ẋ` at `(x, u)` into `x_dot` (module header, steps 1–7).
@@ -348,17 +508,15 @@ impl<'a, 'w> StitchedPlant<'a, 'w> {
                 _ => {}
             }
         }
+        let n_part = partial_count(&self.table);
         let (ab, rest) = self.work.split_at_mut(n_x * n_z);
+        let rest = &mut rest[n_x * n_z * n_part..];
         let (z_trim, rest) = rest.split_at_mut(n_z);
         let (dz, rest) = rest.split_at_mut(n_z);
         let zdot = &mut rest[..n_x];
         z_trim.fill(0.0);
         for k in 0..c.count {
-            let w = c.weights[k];
-            let src = self.table.trim_bytes(c.points[k]);
-            for (d, s) in z_trim.iter_mut().zip(src.chunks_exact(8)) {
-                *d += w * f64_at(s, 0);
-            }
+            axpy_bytes(z_trim, c.weights[k], self.table.trim_bytes(c.points[k]));
         }
         // 2. Perturbations.
         for (j, d) in dz.iter_mut().enumerate() {
@@ -369,9 +527,7 @@ impl<'a, 'w> StitchedPlant<'a, 'w> {
         zdot.fill(0.0);
         for (col, &s) in ab.chunks_exact(n_x).zip(dz.iter()) {
             if s != 0.0 {
-                for (o, &a) in zdot.iter_mut().zip(col) {
-                    *o += a * s;
-                }
+                axpy(zdot, s, col);
             }
         }
         // 4.–7. Loads and the nonlinear rigid-body equations.

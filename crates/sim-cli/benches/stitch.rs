@@ -2,9 +2,10 @@
 //! synthetic XV-15-size table set (`tiltsim stitch synth`), for 9, 51 and 91 states with
 //! four scheduling parameters and for 1–4 parameters with 91 states. Prints the median
 //! wall time of five runs, the real-time factor, the operation count of the cost model
-//! of [N 11] (`O(n_x² 2^nρ)`) relative to the full set, and the bytes of table read per
-//! step and per evaluation against this machine's read bandwidth, measured in the same
-//! run (a 256 MB streaming sum).
+//! of [N 11] (`O(n_x² 2^nρ)`) relative to the full set, and the bytes of table data read
+//! per step and per evaluation (the matrices blended once per step, the trim vectors of
+//! every corner and the blended matrix at each stage) against this machine's read
+//! bandwidth, measured in the same run (a 256 MB streaming sum).
 //!
 //! Run: `cargo bench -p sim-cli --bench stitch`.
 use fdm_core::stitch_table::Table;
@@ -120,9 +121,13 @@ fn run(n_x: usize, n_axes: usize) -> Row {
         corners = plant.matrix_corners();
     }
     let n_z = nx + nu;
-    // Per step: the matrices of each corner once, the trim vectors of each corner at each
-    // of the four stages.
-    let bytes_per_step = 8.0 * (corners * nx * n_z + 4 * corners * n_z) as f64;
+    // Per step: the blended matrices (the partial blends over the external axes, or the
+    // corners themselves) once, the trim vectors of every corner of the cell (the bench
+    // point is off every grid line: 2^nρ) at each of the four stages, and the blended
+    // [A B] once per stage.
+    let trim_corners = 1usize << counts.len();
+    let bytes_per_step =
+        8.0 * (corners * nx * n_z + 4 * trim_corners * n_z + 4 * nx * n_z) as f64;
     Row {
         n_x: nx,
         n_axes: counts.len(),

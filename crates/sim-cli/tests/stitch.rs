@@ -156,7 +156,10 @@ fn multilinear_interpolation_reproduces_multilinear_data_and_extrapolates_linear
     for &a in &axes[0].values {
         for &b in &axes[1].values {
             for &c in &axes[2].values {
-                t.record_mut(p)[0] = f(a, b, c);
+                let r = t.record_mut(p);
+                r[0] = f(a, b, c);
+                // A(u̇, p) = f too (n_z = 10, n_x = 9): the plant's blend of the matrices.
+                r[10 + 3 * 9] = f(a, b, c);
                 p += 1;
             }
         }
@@ -179,6 +182,26 @@ fn multilinear_interpolation_reproduces_multilinear_data_and_extrapolates_linear
         assert!(
             (v - want).abs() < 1e-9 * want.abs().max(1.0),
             "{rho:?}: {v} vs {want}"
+        );
+    }
+    // The plant's matrices (blended per step through the partial sums over the external
+    // axis): with the scheduling frozen at ρ and x = trim + δ·e_p, u̇ = A(u̇, p)(ρ) δ.
+    let mut work = vec![0.0; workspace_len(&table)];
+    let mut plant = StitchedPlant::new(table, &mut work).unwrap();
+    for rho in probes {
+        plant.freeze(Some(rho));
+        let want = f(rho[0], rho[1], rho[2]);
+        let mut x = vec![0.0; 12];
+        x[0] = want;
+        x[3] = 1e-3;
+        plant.begin_step(&x, 0.003).unwrap();
+        let mut x_dot = vec![0.0; 12];
+        plant.derivative(&x, &[0.0], &mut x_dot).unwrap();
+        assert!(
+            (x_dot[0] - want * 1e-3).abs() < 1e-12 * want.abs().max(1.0),
+            "{rho:?}: {} vs {}",
+            x_dot[0],
+            want * 1e-3
         );
     }
     assert_eq!(corners(&table, &probes[2]).count, 1);
