@@ -126,8 +126,7 @@ fn run(n_x: usize, n_axes: usize) -> Row {
     // point is off every grid line: 2^nρ) at each of the four stages, and the blended
     // [A B] once per stage.
     let trim_corners = 1usize << counts.len();
-    let bytes_per_step =
-        8.0 * (corners * nx * n_z + 4 * trim_corners * n_z + 4 * nx * n_z) as f64;
+    let bytes_per_step = 8.0 * (corners * nx * n_z + 4 * trim_corners * n_z + 4 * nx * n_z) as f64;
     Row {
         n_x: nx,
         n_axes: counts.len(),

@@ -673,3 +673,63 @@ fn evtol_cruise_doublets_stitched_vs_nonlinear_rmse_below_2() {
         &doublet_rmse(&[20.0, 23.0, 26.0], 0.0, 1, [2.0, 1.0, 1.0]),
     );
 }
+
+#[test]
+fn build_clips_speeds_outside_the_trimmable_corridor_to_the_edge_model() {
+    // At tilt 0 the eVTOL trims in level flight from its stall speed, 19.2 m/s (README,
+    // `tiltsim envelope`): 0 and 10 m/s must hold the 20 m/s model.
+    let a = evtol();
+    let (t, report) = build(
+        &a,
+        &BuildSpec {
+            speeds_mps: vec![0.0, 10.0, 20.0, 22.0],
+            tilts_deg: vec![0.0],
+            altitudes_m: vec![0.0],
+        },
+    )
+    .unwrap();
+    let clipped: Vec<(f64, f64)> = report
+        .clipped
+        .iter()
+        .map(|c| (c.speed_mps, c.from_speed_mps))
+        .collect();
+    assert_eq!(clipped, vec![(0.0, 20.0), (10.0, 20.0)]);
+    assert_eq!(report.converged, 2);
+    let n = t.layout().record_len();
+    let rec = |p: usize| &t.records[p * n..(p + 1) * n];
+    assert_eq!(rec(0), rec(2));
+    assert_eq!(rec(1), rec(2));
+    assert_ne!(rec(3), rec(2));
+    // The edge model is a level-flight trim at 20 m/s: u² + w² = V².
+    let (u, w) = (rec(2)[0], rec(2)[2]);
+    assert!(((u * u + w * w).sqrt() - 20.0).abs() < 1e-6);
+}
+
+#[test]
+fn table_reader_returns_an_error_and_never_panics_on_damaged_bytes() {
+    let good = synth(&SynthSpec {
+        n_x: 9,
+        n_u: 1,
+        n_axes: 1,
+        seed: 2,
+    })
+    .to_bytes()
+    .unwrap();
+    // Every prefix, and every header byte set to a few values (checksum resealed so the
+    // header checks themselves are reached).
+    for len in 0..good.len() {
+        assert!(Table::parse(&good[..len]).is_err(), "prefix {len}");
+    }
+    let header = Table::parse(&good).unwrap().layout().data_offset();
+    let mut rng = fdm_core::random::stream(9, 1);
+    for _ in 0..3000 {
+        let mut b = good.clone();
+        let k = (rng.uniform() * header as f64) as usize;
+        b[k] = (rng.uniform() * 256.0) as u8;
+        reseal(&mut b);
+        if let Ok(t) = Table::parse(&b) {
+            // Accepted: still a consistent view.
+            assert_eq!(t.layout().file_len(), b.len());
+        }
+    }
+}
