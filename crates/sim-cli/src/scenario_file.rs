@@ -12,7 +12,9 @@
 //! preset = "hover"   # trim: hover | level | climb | turn, with altitude_m, speed_mps,
 //!                    # climb_mps, tilt_deg (absent = free), bank_deg or turn_rate_degps;
 //! altitude_m = 100.0 # both: heading_deg
-//! [plant]            # step_s = 0.001, integrator = "rk4" | "euler"
+//! [plant]            # step_s = 0.001, integrator = "rk4" | "euler",
+//!                    # model = "nonlinear" | "stitched" with table = "t.tss"
+//!                    # (tiltsim stitch build; checked against the aircraft)
 //! [controller]       # kind = "open_loop" or "fbw", rate_hz = 100, delay = false,
 //!                    # mode = "attitude" or "rate" (fbw: crate::fbw_controller)
 //! [logging]          # rate_hz = 100, forces = true, frames = true
@@ -207,6 +209,11 @@ pub struct PlantFile {
     pub step_s: f64,
     /// `rk4` or `euler`.
     pub integrator: String,
+    /// `nonlinear` (the tilt-rotor model, default) or `stitched` (the quasi-LPV plant of
+    /// [`fdm_core::stitched`] over `table`).
+    pub model: String,
+    /// Stitched-model table (`tiltsim stitch build`), relative to the scenario file.
+    pub table: Option<String>,
 }
 
 impl Default for PlantFile {
@@ -214,8 +221,22 @@ impl Default for PlantFile {
         Self {
             step_s: 0.001,
             integrator: "rk4".into(),
+            model: "nonlinear".into(),
+            table: None,
         }
     }
+}
+
+/// A stitched-model table a scenario flies (`[plant] model = "stitched"`), checked
+/// against the aircraft on load.
+#[derive(Debug, Clone)]
+pub struct StitchedTable {
+    /// The table file.
+    pub path: PathBuf,
+    /// Its bytes (validated by [`fdm_core::stitch_table::Table::parse`]).
+    pub bytes: Vec<u8>,
+    /// The axis of the tilt (`tilt_deg`, set from the tilt command), if any.
+    pub tilt_axis: Option<usize>,
 }
 
 /// `[controller]`.
@@ -533,6 +554,8 @@ pub struct Scenario {
     pub plant_step_s: f64,
     /// Plant integrator.
     pub integrator: Integrator,
+    /// The stitched plant's table, when the scenario flies one.
+    pub stitched: Option<StitchedTable>,
     /// Controller name.
     pub controller_kind: String,
     /// FBW mode (`controller.mode`).
@@ -679,6 +702,7 @@ fn build(path: &Path, text: &str, f: ScenarioFile) -> Result<Scenario> {
             format!("the step {h} s is longer than the run ({duration_s} s)"),
         ));
     }
+    let stitched = stitched_table(path, &f.plant, integrator, &aircraft)?;
     let controller_steps = whole_steps(path, "controller.rate_hz", f.controller.rate_hz, h)?;
     let controller_mode = match (f.controller.kind.as_str(), f.controller.mode.as_deref()) {
         ("open_loop", None) => fbw::inner_loop::InnerMode::Attitude,
@@ -858,6 +882,7 @@ fn build(path: &Path, text: &str, f: ScenarioFile) -> Result<Scenario> {
         initial,
         plant_step_s: h,
         integrator,
+        stitched,
         controller_kind: f.controller.kind.clone(),
         controller_mode,
         controller_steps,
@@ -1351,5 +1376,77 @@ fn actuator_mode(
             ));
         }
         Ok(ActuatorMode::Stuck)
+    }
+}
+
+/// The `[plant]` table of a stitched plant, loaded and checked against the aircraft
+/// (states, inputs, and axes among airspeed, altitude and `tilt_deg`).
+fn stitched_table(
+    path: &Path,
+    plant: &PlantFile,
+    integrator: Integrator,
+    aircraft: &Aircraft,
+) -> Result<Option<StitchedTable>> {
+    let cfg = |key: &str, reason: String| Error::config(path, key, reason);
+    match (plant.model.as_str(), &plant.table) {
+        ("nonlinear", None) => Ok(None),
+        ("nonlinear", Some(_)) => Err(cfg(
+            "plant.table",
+            "a table is only used with model = \"stitched\"".into(),
+        )),
+        ("stitched", None) => Err(cfg(
+            "plant.table",
+            "model = \"stitched\" needs a table (tiltsim stitch build)".into(),
+        )),
+        ("stitched", Some(t)) => {
+            if integrator != Integrator::Rk4 {
+                return Err(cfg(
+                    "plant.integrator",
+                    "the stitched plant integrates with \"rk4\"".into(),
+                ));
+            }
+            let tp = crate::config_file::resolve(path, t);
+            let bytes =
+                crate::stitch_file::load(&tp).map_err(|e| cfg("plant.table", e.to_string()))?;
+            let table = fdm_core::stitch_table::Table::parse(&bytes)
+                .map_err(|e| cfg("plant.table", e.to_string()))?;
+            let map = crate::stitch_build::state_map(aircraft);
+            let names =
+                |v: &[(String, String)]| v.iter().map(|(n, _)| n.clone()).collect::<Vec<_>>();
+            crate::stitch_file::check_names(
+                &tp,
+                &table,
+                &names(&map.state_names),
+                &names(&map.input_names),
+                None,
+            )
+            .map_err(|e| cfg("plant.table", e.to_string()))?;
+            let mut tilt_axis = None;
+            for a in 0..table.n_axes() {
+                let Some(ax) = table.axis(a) else { continue };
+                match (ax.kind, ax.name) {
+                    (fdm_core::stitch_table::AxisKind::External, "tilt_deg") => tilt_axis = Some(a),
+                    (fdm_core::stitch_table::AxisKind::External, n) => {
+                        return Err(cfg(
+                            "plant.table",
+                            format!(
+                                "{}: scheduling axis {n:?} is not airspeed, altitude or tilt_deg",
+                                tp.display()
+                            ),
+                        ))
+                    }
+                    _ => {}
+                }
+            }
+            Ok(Some(StitchedTable {
+                path: tp,
+                bytes,
+                tilt_axis,
+            }))
+        }
+        (other, _) => Err(cfg(
+            "plant.model",
+            format!("unknown plant model {other:?}: expected \"nonlinear\" or \"stitched\""),
+        )),
     }
 }

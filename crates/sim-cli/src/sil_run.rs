@@ -19,6 +19,14 @@
 //!    [`MAX_ROTOR_SPEED_FACTOR`] times its motor's maximum ends the run as diverged,
 //!    naming the time and the state.
 //!
+//! With `[plant] model = "stitched"` step 6 advances the stitched plant
+//! ([`fdm_core::stitched`], RK4 over the table's states, scheduling on airspeed, altitude
+//! and the commanded tilt) instead, in still air and without failures; its state is
+//! mapped back into the aircraft state (Euler angles and position in the NED frame of
+//! the start point, tilts at their commands) so that sensors, logs and criteria read the
+//! nonlinear model evaluated there. Scheduling parameters that left the grid are reported
+//! as warnings at the end of the run.
+//!
 //! The run ends after `duration_s / h` steps or at a divergence; either way the log is
 //! finished (a crash of the process leaves every closed chunk readable) and the criteria
 //! are evaluated on the trajectory flown.
@@ -592,6 +600,62 @@ pub fn run(
     });
 
     let mut x = state0.to_vector();
+    // The stitched plant, when the scenario flies one.
+    let st_map = crate::stitch_build::state_map(a);
+    let st_frame = fdm_core::linearize::Frame::at(env, &state0);
+    let st_alt0 = env.earth.geodetic(&state0.body.pos_e_m).altitude_m;
+    let st_table = match &s.stitched {
+        Some(t) => {
+            let w = &s.wind;
+            if w.steady_ned_mps.norm() > 0.0
+                || w.shear.is_some()
+                || w.turbulence.is_some()
+                || w.gusts.iter().any(Option::is_some)
+            {
+                return Err(Error::config(
+                    &s.path,
+                    "plant.model",
+                    "the stitched plant flies in still air: remove the wind",
+                ));
+            }
+            if !s.failures.is_empty() {
+                return Err(Error::config(
+                    &s.path,
+                    "plant.model",
+                    "the stitched plant has no failure inputs: remove the failures",
+                ));
+            }
+            Some(
+                fdm_core::stitch_table::Table::parse(&t.bytes)
+                    .map_err(|e| Error::config(&s.path, "plant.table", e.to_string()))?,
+            )
+        }
+        None => None,
+    };
+    let mut st_work = vec![
+        0.0;
+        st_table
+            .as_ref()
+            .map_or(0, fdm_core::stitched::workspace_len)
+    ];
+    let mut st_plant = match st_table {
+        Some(t) => Some(
+            fdm_core::stitched::StitchedPlant::new(t, &mut st_work)
+                .map_err(|e| Error::Run(format!("stitched plant: {e:?}")))?,
+        ),
+        None => None,
+    };
+    let mut st_x: Vec<f64> = {
+        let lx = st_frame.to_lin(&state0);
+        let mut v: Vec<f64> = st_map.states.iter().map(|&li| lx[li]).collect();
+        v.extend([lx[9], lx[10], lx[11] - st_alt0]);
+        v
+    };
+    let mut st_scratch = vec![0.0; 4 * st_x.len()];
+    if let Some(p) = st_plant.as_mut() {
+        p.reset(&st_x)
+            .map_err(|e| Error::Run(format!("stitched plant: {e:?}")))?;
+    }
     let mut faults = Faults::default();
     let mut wind = s.wind;
     let varying_wind =
@@ -726,6 +790,44 @@ pub fn run(
         }
 
         // 6. Plant step.
+        if let Some(p) = st_plant.as_mut() {
+            let u_all = fdm_core::linearize::input_of(&applied);
+            let u: Vec<f64> = st_map.inputs.iter().map(|&li| u_all[li]).collect();
+            if let (Some(ax), Some(i)) = (
+                s.stitched.as_ref().and_then(|t| t.tilt_axis),
+                (0..nr).find(|&i| crate::trim_presets::tilting_mask(a) >> i & 1 == 1),
+            ) {
+                p.set_external(ax, applied.tilt_rad[i] / DEG);
+            }
+            p.rk4_step(&mut st_x, &u, h, &mut st_scratch)
+                .map_err(|e| Error::Run(format!("stitched plant: {e:?}")))?;
+            evaluations += 4;
+            let mut lx = st_frame.to_lin(&AircraftState::from_vector(&x));
+            for (i, &li) in st_map.states.iter().enumerate() {
+                lx[li] = st_x[i];
+            }
+            let n = st_map.states.len();
+            lx[9] = st_x[n];
+            lx[10] = st_x[n + 1];
+            lx[11] = st_x[n + 2] + st_alt0;
+            for i in 0..nr {
+                lx[12 + fdm_core::tiltrotor::MAX_ROTORS + i] = applied.tilt_rad[i];
+            }
+            let mut x1 = st_frame.from_lin(&lx).to_vector();
+            normalize_quaternion(&mut x1);
+            k += 1;
+            if let Some(d) = check_state(s, k as f64 * h, &x1) {
+                events.push(RunEvent {
+                    time_s: d.time_s,
+                    kind: "failure",
+                    text: d.to_string(),
+                });
+                divergence = Some(d);
+                break;
+            }
+            x = x1;
+            continue;
+        }
         let first = match k1 {
             Some((dx, _)) => dx,
             None => {
@@ -753,6 +855,22 @@ pub fn run(
         x = x1;
     }
     let wall_s = started.elapsed().as_secs_f64();
+    if let Some(p) = &st_plant {
+        for (a, e) in p.extrapolation().iter().enumerate() {
+            if e.count > 0 {
+                let name = p.table().axis(a).map_or("?", |x| x.name);
+                events.push(RunEvent {
+                    time_s: k as f64 * h,
+                    kind: "warning",
+                    text: format!(
+                        "stitched plant: {name} outside the grid in {} evaluations \
+                         (extrapolated linearly; lowest {}, highest {})",
+                        e.count, e.below_min, e.above_max
+                    ),
+                });
+            }
+        }
+    }
 
     let criteria: Vec<CriterionResult> = s.criteria.iter().map(|c| evaluate(c, &traj)).collect();
     let simulated_s = k as f64 * h;

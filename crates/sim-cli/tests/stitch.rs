@@ -733,3 +733,81 @@ fn table_reader_returns_an_error_and_never_panics_on_damaged_bytes() {
         }
     }
 }
+
+fn write_scenario(dir: &std::path::Path, name: &str, plant: &str) -> PathBuf {
+    let aircraft =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../assets/aircraft/evtol_8prop.toml");
+    let text = format!(
+        "name = \"{name}\"\naircraft = \"{}\"\nduration_s = 3.0\nseed = 1\n\
+         [initial]\ncondition = \"trim\"\npreset = \"hover\"\naltitude_m = 50.0\n\
+         [plant]\n{plant}\n\
+         [[command]]\nchannel = \"rotor_speed_revps.1\"\n\
+         points = [[0.0, 0.0], [0.5, 0.0], [0.5, 1.0], [1.0, 1.0], [1.0, -1.0], [1.5, -1.0], [1.5, 0.0]]\n\
+         interpolation = \"step\"\n",
+        aircraft.display()
+    );
+    let p = dir.join(format!("{name}.toml"));
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+#[test]
+fn sil_scenarios_fly_the_stitched_plant_and_reject_tables_that_do_not_fit() {
+    use sim_cli::controller::OpenLoop;
+    use sim_cli::scenario_file::Scenario;
+    use sim_cli::sil_run::{run, RunOptions};
+    let dir = std::env::temp_dir().join(format!("tiltsim-stitch-sil-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (t, _) = build(
+        &evtol(),
+        &BuildSpec {
+            speeds_mps: vec![0.0, 4.0, 8.0],
+            tilts_deg: vec![90.0],
+            altitudes_m: vec![50.0],
+        },
+    )
+    .unwrap();
+    t.write(&dir.join("hover.tss")).unwrap();
+    let fly = |p: &std::path::Path| {
+        let s = Scenario::load(p).expect("scenario loads");
+        run(&s, &mut OpenLoop, &RunOptions::default()).expect("runs")
+    };
+    let nl = fly(&write_scenario(&dir, "nonlinear", "model = \"nonlinear\""));
+    let st = fly(&write_scenario(
+        &dir,
+        "stitched",
+        "model = \"stitched\"\ntable = \"hover.tss\"",
+    ));
+    assert!(st.divergence.is_none() && nl.divergence.is_none());
+    let mut worst = 0.0f64;
+    let mut peak = 0.0f64;
+    for c in ["roll_deg", "pitch_deg", "yaw_deg"] {
+        let (a, b) = (
+            nl.trajectory.column(c).unwrap(),
+            st.trajectory.column(c).unwrap(),
+        );
+        let rmse =
+            (a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>() / a.len() as f64).sqrt();
+        worst = worst.max(rmse);
+        peak = a.iter().fold(peak, |m, v| m.max(v.abs()));
+    }
+    println!("SIL hover, one-rotor doublet: attitude RMSE stitched vs nonlinear {worst:.3} deg (peak {peak:.2} deg)");
+    assert!(peak > 0.5 && worst < 2.0, "{worst} {peak}");
+    assert!(st
+        .events
+        .iter()
+        .all(|e| !e.text.contains("outside the grid")));
+
+    // Bad input: no table; a table of another model (names and sizes).
+    let bad = write_scenario(&dir, "no_table", "model = \"stitched\"");
+    let msg = Scenario::load(&bad).unwrap_err().to_string();
+    assert!(msg.contains("plant.table"), "{msg}");
+    std::fs::write(dir.join("synth.tss"), small_synth()).unwrap();
+    let bad = write_scenario(&dir, "synth", "model = \"stitched\"\ntable = \"synth.tss\"");
+    let msg = Scenario::load(&bad).unwrap_err().to_string();
+    assert!(
+        msg.contains("plant.table") && msg.contains("synth.tss"),
+        "{msg}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
