@@ -32,6 +32,7 @@ pub mod rigid_body;
 pub mod rotor_coupling;
 pub mod stitch_table;
 pub mod stitched;
+pub mod stitched_elements;
 pub mod tiltrotor;
 pub mod trim;
 pub mod wind;
