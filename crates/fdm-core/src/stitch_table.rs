@@ -393,8 +393,12 @@ impl<'a> Table<'a> {
             counts,
             n_axes,
         };
-        // All sizes are bounded above (MAX_DIM, 2^16 points per axis): no overflow on u64.
-        let n_points = counts[..n_axes].iter().fold(1u64, |p, &k| p * k as u64);
+        // Dimensions are bounded (MAX_DIM, 2^16 points per axis), so the record length and
+        // header size fit; the point count and file size are checked.
+        let n_points = counts[..n_axes]
+            .iter()
+            .try_fold(1u64, |p, &k| p.checked_mul(k as u64))
+            .ok_or(bad("n_points", u64::MAX))?;
         let record_len = layout.record_len() as u64;
         let data_offset = layout.data_offset() as u64;
         if u64_at(bytes, 32) != data_offset {
@@ -406,7 +410,11 @@ impl<'a> Table<'a> {
         if u64_at(bytes, 48) != n_points {
             return Err(bad("n_points", u64_at(bytes, 48)));
         }
-        let needed = data_offset + 8 * n_points * record_len + 8;
+        let needed = n_points
+            .checked_mul(record_len)
+            .and_then(|n| n.checked_mul(8))
+            .and_then(|n| n.checked_add(data_offset + 8))
+            .ok_or(bad("n_points", n_points))?;
         if got < needed {
             return Err(TableError::Truncated { needed, got });
         }

@@ -811,3 +811,30 @@ fn sil_scenarios_fly_the_stitched_plant_and_reject_tables_that_do_not_fit() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn table_reader_rejects_a_grid_whose_size_overflows() {
+    let mut b = small_synth();
+    // Four axes of 65 536 points each: 2^64 points.
+    b[12..16].copy_from_slice(&4u32.to_le_bytes());
+    for a in 0..4 {
+        b[120 + 4 * a..124 + 4 * a].copy_from_slice(&3u32.to_le_bytes());
+        b[136 + 4 * a..140 + 4 * a].copy_from_slice(&65_536u32.to_le_bytes());
+    }
+    let l = fdm_core::stitch_table::Layout {
+        n_x: 12,
+        n_u: 3,
+        n_y: 0,
+        counts: [65_536; 4],
+        n_axes: 4,
+    };
+    b[32..40].copy_from_slice(&(l.data_offset() as u64).to_le_bytes());
+    reseal(&mut b);
+    assert!(matches!(
+        Table::parse(&b),
+        Err(TableError::BadHeader {
+            field: "n_points",
+            ..
+        })
+    ));
+}
