@@ -53,6 +53,9 @@ enum Command {
     /// Monte Carlo robustness of the FBW: rate steps on sampled aircraft (inertia ±10 %,
     /// CG ±40 mm, actuator lags ±30 %, propeller coefficients ±10 %).
     Robustness(sim_cli::robustness_cli::RobustnessArgs),
+    /// Stitched-model tables: synthesize, build from an aircraft, inspect.
+    #[command(subcommand)]
+    Stitch(sim_cli::stitch_cli::StitchCommand),
 }
 
 fn aircraft(files: Vec<PathBuf>) -> Result<bool, sim_cli::Error> {
@@ -121,6 +124,7 @@ fn main() -> ExitCode {
         Some(Command::Run(args)) => sim_cli::run_cli::run_command(args),
         Some(Command::Margins(args)) => sim_cli::margins_cli::run_margins(args),
         Some(Command::Robustness(args)) => sim_cli::robustness_cli::run_robustness(args),
+        Some(Command::Stitch(cmd)) => sim_cli::stitch_cli::run(cmd),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,
