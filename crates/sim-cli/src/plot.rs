@@ -385,7 +385,7 @@ pub fn plot_checkcase(
 // Resolving specs into drawable figures.
 
 /// Line colours (the red of bounds is not among them).
-const PALETTE: [RGBColor; 8] = [
+pub(crate) const PALETTE: [RGBColor; 8] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),

@@ -6,7 +6,7 @@
 //! crossover on the phase panel, phase crossover on the gain panel). The legend names
 //! each break point with its margins.
 use super::typeset::{self, Typeset};
-use super::{encode_png, plot_error, Rendered};
+use super::{encode_png, plot_error, Rendered, PALETTE};
 use crate::error::Result;
 use crate::loop_margins::LoopResponse;
 use plotters::coord::Shift;
@@ -15,14 +15,6 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 const W: u32 = 1200;
 const H: u32 = 900;
-const COLORS: [RGBColor; 6] = [
-    RGBColor(31, 119, 180),
-    RGBColor(214, 39, 40),
-    RGBColor(44, 160, 44),
-    RGBColor(148, 103, 189),
-    RGBColor(255, 127, 14),
-    RGBColor(23, 190, 207),
-];
 
 fn font(size: f64) -> TextStyle<'static> {
     (typeset::SVG_FAMILY, size).into_font().color(&BLACK)
@@ -131,7 +123,7 @@ fn draw<DB: DrawingBackend>(
     ))?;
 
     for (k, r) in responses.iter().enumerate() {
-        let c = COLORS[k % COLORS.len()];
+        let c = PALETTE[k % PALETTE.len()];
         let m = r.margins();
         let label = format!(
             "{}: PM {:.1}°, GM {}",
