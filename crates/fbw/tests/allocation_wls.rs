@@ -578,3 +578,102 @@ proptest! {
         }
     }
 }
+
+/// `‖W_v (v − B u)‖²`, computed here from the definition.
+fn weighted_residual2<const M: usize, const N: usize>(
+    b: &SMatrix<f64, M, N>,
+    v: &SVector<f64, M>,
+    w_v: &SVector<f64, M>,
+    u: &SVector<f64, N>,
+) -> f64 {
+    let r = v - b * u;
+    (0..M).map(|j| (w_v[j] * r[j]).powi(2)).sum()
+}
+
+/// `γ ‖W_u (u − u_pref)‖²`.
+fn secondary_cost<const N: usize>(
+    gamma: f64,
+    w_u: &SVector<f64, N>,
+    u: &SVector<f64, N>,
+    pref: &SVector<f64, N>,
+) -> f64 {
+    gamma
+        * (0..N)
+            .map(|i| (w_u[i] * (u[i] - pref[i])).powi(2))
+            .sum::<f64>()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 1500, failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// Holding every actuator at its current position is always a feasible answer (it is
+    /// inside both the position limits and the rate window), so the allocator can never
+    /// do worse than it. With the preferred position at the current one the secondary
+    /// term is 0 there, so the weighted residual `‖W_v (v − B u)‖` itself is never larger
+    /// than with all actuators held; with any preferred position the whole WLS cost is
+    /// never larger. Over several warm-started steps, failed actuators included.
+    #[test]
+    fn the_residual_is_never_larger_than_holding_every_actuator(
+        b in prop::collection::vec(-10.0..10.0f64, 4 * 8),
+        column_scale in prop::collection::vec(-2.0..1.0f64, 8),
+        requests in prop::collection::vec(prop::collection::vec(-200.0..200.0f64, 4), 1..5),
+        pmin in prop::collection::vec(-2.0..-0.01f64, 8),
+        pmax in prop::collection::vec(0.01..2.0f64, 8),
+        start in prop::collection::vec(0.0..1.0f64, 8),
+        pref in prop::collection::vec(-1.0..1.0f64, 8),
+        rate in prop::collection::vec(0.0..100.0f64, 8),
+        failed in prop::collection::vec(any::<bool>(), 8),
+        w_v in prop::collection::vec(0.0..3.0f64, 4),
+        w_u in prop::collection::vec(0.1..3.0f64, 8),
+        log_gamma in -6.0..0.0f64,
+        dt in 0.0..0.05f64,
+        preferred_at_position in any::<bool>(),
+    ) {
+        let mut bm = SMatrix::<f64, 4, 8>::from_column_slice(&b);
+        for i in 0..8 {
+            let s = 10f64.powf(column_scale[i]);
+            for j in 0..4 {
+                bm[(j, i)] *= s;
+            }
+        }
+        let mut settings = WlsSettings::<4, 8>::uniform(10f64.powf(log_gamma));
+        settings.virtual_weights = SVector::from_column_slice(&w_v);
+        settings.actuator_weights = SVector::from_column_slice(&w_u);
+        let mut allocator = WlsAllocator::new(settings).unwrap();
+        let mut limits = ActuatorLimits::<8>::symmetric(1.0, 1.0);
+        for i in 0..8 {
+            limits.position_min[i] = pmin[i];
+            limits.position_max[i] = pmax[i];
+            limits.position[i] = pmin[i] + start[i] * (pmax[i] - pmin[i]);
+            limits.rate_max_per_s[i] = rate[i];
+            limits.preferred[i] = pref[i];
+            // One failed actuator in four on average.
+            limits.failed[i] = failed[i] && start[i] < 0.5;
+        }
+        let w_v = settings.virtual_weights;
+        for r in &requests {
+            let v = SVector::<f64, 4>::from_column_slice(r);
+            if preferred_at_position {
+                limits.preferred = limits.position;
+            }
+            let out = allocator.allocate(&bm, &v, &limits, dt);
+            let held = limits.position;
+            let r_u = weighted_residual2(&bm, &v, &w_v, &out.command);
+            let r_held = weighted_residual2(&bm, &v, &w_v, &held);
+            let tol = 1e-9 * (1.0 + r_held);
+            let j_u = r_u + secondary_cost(settings.gamma, &settings.actuator_weights, &out.command, &limits.preferred);
+            let j_held = r_held + secondary_cost(settings.gamma, &settings.actuator_weights, &held, &limits.preferred);
+            prop_assert!(j_u <= j_held + 1e-9 * (1.0 + j_held), "cost {} > {} held", j_u, j_held);
+            if preferred_at_position {
+                prop_assert!(r_u <= r_held + tol, "residual² {} > {} held", r_u, r_held);
+            }
+            for i in 0..8 {
+                prop_assert!(out.command[i] >= limits.position_min[i] && out.command[i] <= limits.position_max[i]);
+                if limits.failed[i] {
+                    prop_assert_eq!(out.command[i], held[i]);
+                }
+            }
+            limits.position = out.command;
+        }
+    }
+}
