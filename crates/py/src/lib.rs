@@ -19,6 +19,10 @@
 //! - [`run::run`], [`run::read_log`]: a scenario flown by the SIL runner of `tiltsim run`
 //!   as a [`run::RunResult`] (signals as numpy arrays, criteria, events, summary), and an
 //!   MCAP run log read back (also a killed run's) as a [`run::Log`].
+//! - [`campaign::campaign_spec`], [`campaign::campaign_runs`], [`campaign::campaign_all`]:
+//!   a Monte Carlo campaign (`sim_cli::campaign`) as a self-contained spec and its runs
+//!   flown by index, the rows of the outcome table; `tiltsim.campaign` fans them out over
+//!   Dask.
 //! - Errors: one exception tree under [`TiltsimError`], one class per
 //!   [`sim_cli::Error`] variant, with the Rust error's `Display` as the message so that
 //!   Python users read exactly what the CLI prints. A trim that does not converge raises
@@ -26,6 +30,7 @@
 #![deny(missing_docs)]
 
 mod aircraft;
+mod campaign;
 mod envelope;
 mod linear;
 mod run;
@@ -266,6 +271,9 @@ fn _tiltsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run::read_log, m)?)?;
     m.add_class::<run::RunResult>()?;
     m.add_class::<run::Log>()?;
+    m.add_function(wrap_pyfunction!(campaign::campaign_spec, m)?)?;
+    m.add_function(wrap_pyfunction!(campaign::campaign_runs, m)?)?;
+    m.add_function(wrap_pyfunction!(campaign::campaign_all, m)?)?;
     m.add("TiltsimError", py.get_type::<TiltsimError>())?;
     m.add("ConfigError", py.get_type::<ConfigError>())?;
     m.add("DataError", py.get_type::<DataError>())?;

@@ -8,11 +8,15 @@
 //!
 //! Software-in-the-loop runs: a [`scenario_file`] describes the flight, [`sil_run`] flies
 //! it with a [`controller`] at the flight computer's rate, [`run_report`] prints and draws
-//! the outcome, [`run_cli`] is `tiltsim run`.
+//! the outcome, [`run_cli`] is `tiltsim run`. Monte Carlo robustness campaigns (sampled
+//! aircraft parameters, seeds and rotor failures, one table of outcomes) are [`campaign`],
+//! on the command line [`campaign_cli`] (`tiltsim campaign`).
 #![deny(missing_docs)]
 
 pub mod aircraft_file;
 pub mod aircraft_report;
+pub mod campaign;
+pub mod campaign_cli;
 pub mod checkcase;
 pub mod checkcase_report;
 pub mod command_schedule;

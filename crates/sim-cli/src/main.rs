@@ -3,7 +3,8 @@
 //! tools and writing the trajectories to `out/checkcases/`. `tiltsim aircraft <file>`
 //! checks an aircraft definition and prints its derived properties; `tiltsim trim`,
 //! `linearize` and `envelope` trim it, linearize it and map its level-flight envelope;
-//! `tiltsim run <scenario>…` flies scenarios in the loop.
+//! `tiltsim run <scenario>…` flies scenarios in the loop; `tiltsim campaign <scenario>`
+//! flies a Monte Carlo robustness campaign of one.
 use clap::{Parser, Subcommand};
 use sim_cli::checkcase_report::{comparison_table, default_cases, run_case};
 use std::path::PathBuf;
@@ -46,6 +47,9 @@ enum Command {
     /// Fly scenario files in the loop with the flight code: log (MCAP), figure, summary;
     /// or a Monte Carlo campaign over seeds (--monte-carlo N).
     Run(sim_cli::run_cli::RunArgs),
+    /// A Monte Carlo robustness campaign of one scenario: aircraft parameters (±10 %),
+    /// sensor and turbulence seeds and rotor failures sampled per run; a CSV/JSON table.
+    Campaign(sim_cli::campaign_cli::CampaignArgs),
 }
 
 fn aircraft(files: Vec<PathBuf>) -> Result<bool, sim_cli::Error> {
@@ -112,6 +116,7 @@ fn main() -> ExitCode {
         Some(Command::Aircraft { files }) => aircraft(files),
         Some(Command::Trim(cmd)) => sim_cli::trim_cli::run(cmd),
         Some(Command::Run(args)) => sim_cli::run_cli::run_command(args),
+        Some(Command::Campaign(args)) => sim_cli::campaign_cli::campaign_command(args),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,

@@ -570,15 +570,42 @@ impl Scenario {
     /// against it).
     pub fn parse(path: &Path, text: &str) -> Result<Self> {
         let file: ScenarioFile = parse_toml(path, text)?;
-        build(path, text, file)
+        let (aircraft, aircraft_text) = read_aircraft(path, &file)?;
+        build(path, text, file, aircraft, aircraft_text)
+    }
+
+    /// Checks scenario text that came from `path` with the aircraft file's text given
+    /// (nothing is read from disk: for runs on machines that do not hold the files).
+    pub fn parse_texts(path: &Path, text: &str, aircraft_text: &str) -> Result<Self> {
+        let file: ScenarioFile = parse_toml(path, text)?;
+        let aircraft = Aircraft::parse(&resolve(path, &file.aircraft), aircraft_text)?;
+        build(path, text, file, aircraft, aircraft_text.to_string())
+    }
+
+    /// Checks an edited scenario file and aircraft (`text` and `aircraft_text` are kept
+    /// for the log's metadata only).
+    pub fn from_parts(
+        path: &Path,
+        text: &str,
+        file: ScenarioFile,
+        aircraft: Aircraft,
+        aircraft_text: String,
+    ) -> Result<Self> {
+        build(path, text, file, aircraft, aircraft_text)
     }
 
     /// The same scenario with another seed (sensor noise, dropouts and turbulence
     /// re-drawn).
     pub fn with_seed(&self, seed: u64) -> Self {
+        self.with_seeds(seed, seed)
+    }
+
+    /// The same scenario with the sensors (noise, dropouts) seeded by `sensor_seed` and
+    /// the turbulence by `wind_seed`.
+    pub fn with_seeds(&self, sensor_seed: u64, wind_seed: u64) -> Self {
         let mut s = self.clone();
-        s.seed = seed;
-        s.wind = build_wind(&s.path, &s.file.wind, &s.aircraft, seed).unwrap_or(s.wind);
+        s.seed = sensor_seed;
+        s.wind = build_wind(&s.path, &s.file.wind, &s.aircraft, wind_seed).unwrap_or(s.wind);
         s
     }
 
@@ -595,7 +622,27 @@ impl Scenario {
     }
 }
 
-fn build(path: &Path, text: &str, f: ScenarioFile) -> Result<Scenario> {
+/// The aircraft file a scenario names, read and built.
+fn read_aircraft(path: &Path, f: &ScenarioFile) -> Result<(Aircraft, String)> {
+    let aircraft_path = resolve(path, &f.aircraft);
+    let aircraft_text = std::fs::read_to_string(&aircraft_path).map_err(|e| {
+        Error::config(
+            path,
+            "aircraft",
+            format!("cannot read {}: {e}", aircraft_path.display()),
+        )
+    })?;
+    let aircraft = Aircraft::parse(&aircraft_path, &aircraft_text)?;
+    Ok((aircraft, aircraft_text))
+}
+
+fn build(
+    path: &Path,
+    text: &str,
+    f: ScenarioFile,
+    aircraft: Aircraft,
+    aircraft_text: String,
+) -> Result<Scenario> {
     let cfg = |key: &str, reason: String| Error::config(path, key, reason);
     if f.name.trim().is_empty() {
         return Err(cfg("name", "must not be empty".into()));
@@ -604,16 +651,6 @@ fn build(path: &Path, text: &str, f: ScenarioFile) -> Result<Scenario> {
     if duration_s == 0.0 {
         return Err(cfg("duration_s", "must be positive".into()));
     }
-
-    // The aircraft.
-    let aircraft_path = resolve(path, &f.aircraft);
-    let aircraft_text = std::fs::read_to_string(&aircraft_path).map_err(|e| {
-        cfg(
-            "aircraft",
-            format!("cannot read {}: {e}", aircraft_path.display()),
-        )
-    })?;
-    let aircraft = Aircraft::parse(&aircraft_path, &aircraft_text)?;
 
     // Earth.
     let e = &f.earth;

@@ -22,6 +22,11 @@ from that code. SI units unless a name says otherwise.
   criteria, events and divergence, :meth:`RunResult.summary`,
   :meth:`RunResult.to_pandas`, and optionally an MCAP log (``log=``) that
   :func:`read_log` reads back as a :class:`Log` (numpy arrays per channel and field).
+- :func:`campaign` -- a Monte Carlo robustness campaign of a scenario (sampled aircraft
+  parameters, sensor and turbulence seeds, rotor failures) fanned out over a Dask cluster
+  (a ``LocalCluster`` by default, any cluster by ``address`` or ``client``), or flown in
+  this process with ``serial=True``; returns a numpy structured array of outcomes, the
+  same table whichever way it was flown.
 - Errors: every exception raised by tiltsim is a :class:`TiltsimError`:
   :class:`ConfigError` (bad case, vehicle or scenario file), :class:`DataError` (bad
   data file), :class:`FileError` (unreadable file or log), :class:`RunError` (run not
@@ -64,6 +69,7 @@ from ._tiltsim import (
     run_checkcase,
     trim,
 )
+from ._campaign import campaign
 
 __all__ = [
     "Aircraft",
@@ -89,4 +95,5 @@ __all__ = [
     "read_log",
     "RunResult",
     "Log",
+    "campaign",
 ]

@@ -23,6 +23,7 @@ from ._tiltsim import Log as Log
 from ._tiltsim import RunResult as RunResult
 from ._tiltsim import read_log as read_log
 from ._tiltsim import run as run
+from ._campaign import campaign as campaign
 
 __all__ = [
     "Aircraft",
@@ -48,4 +49,5 @@ __all__ = [
     "read_log",
     "RunResult",
     "Log",
+    "campaign",
 ]

@@ -27,6 +27,9 @@ __all__ = [
     "read_log",
     "RunResult",
     "Log",
+    "campaign_spec",
+    "campaign_runs",
+    "campaign_all",
     "TiltsimError",
     "ConfigError",
     "DataError",
@@ -550,3 +553,9 @@ class TrimError(RunError):
     best: TrimResult
 
 class FileError(TiltsimError): ...
+
+def campaign_spec(
+    scenario: _PathArg, settings_json: str
+) -> tuple[str, list[tuple[str, str]]]: ...
+def campaign_runs(spec: str, runs: Sequence[int]) -> list[tuple[Any, ...]]: ...
+def campaign_all(spec: str) -> list[tuple[Any, ...]]: ...
