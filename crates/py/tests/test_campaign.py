@@ -68,7 +68,7 @@ def test_the_sampling_is_what_the_settings_ask_for(serial_table: np.ndarray) -> 
     t = serial_table
     assert list(t["run"]) == list(range(RUNS))
     factors = [n for n in t.dtype.names if n.startswith("factor:")]
-    assert len(factors) == 10
+    assert len(factors) == 8
     for n in factors:
         assert np.all((t[n] >= 0.9) & (t[n] <= 1.1)), n
         assert np.ptp(t[n]) > 0.05, f"{n} does not vary"

@@ -40,11 +40,13 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 /// The aircraft-file values a campaign scales, in draw order (each by its own factor).
-pub const PARAMETERS: [&str; 10] = [
+/// The airframe's inertia tensor is scaled as a whole (every moment and product by one
+/// factor, a change of the radii of gyration): scaling the principal moments apart can
+/// break the triangle inequality of a flat airframe (`I_zz ≈ I_xx + I_yy`), which no real
+/// body has and the aircraft file's validation refuses.
+pub const PARAMETERS: [&str; 8] = [
     "airframe.mass_kg",
-    "airframe.inertia.ixx_kgm2",
-    "airframe.inertia.iyy_kgm2",
-    "airframe.inertia.izz_kgm2",
+    "airframe.inertia",
     "aero.c_d0",
     "aero.c_l_per_rad",
     "aero.c_mq",
@@ -310,29 +312,37 @@ impl Campaign {
         let mut f: AircraftFile = a.file.clone();
         let k = &sample.factors;
         f.airframe.mass_kg *= k[0];
-        f.airframe.inertia.ixx_kgm2 *= k[1];
-        f.airframe.inertia.iyy_kgm2 *= k[2];
-        f.airframe.inertia.izz_kgm2 *= k[3];
-        f.aero.c_d0 *= k[4];
-        f.aero.c_l_per_rad *= k[5];
-        f.aero.c_mq *= k[6];
+        let i = &mut f.airframe.inertia;
+        for m in [
+            &mut i.ixx_kgm2,
+            &mut i.iyy_kgm2,
+            &mut i.izz_kgm2,
+            &mut i.ixy_kgm2,
+            &mut i.ixz_kgm2,
+            &mut i.iyz_kgm2,
+        ] {
+            *m *= k[1];
+        }
+        f.aero.c_d0 *= k[2];
+        f.aero.c_l_per_rad *= k[3];
+        f.aero.c_mq *= k[4];
         for r in &mut f.rotors {
             let p = &mut r.propeller;
             if let Some(t) = &mut p.table {
-                t.c_t.iter_mut().for_each(|c| *c *= k[7]);
-                t.c_p.iter_mut().for_each(|c| *c *= k[8]);
+                t.c_t.iter_mut().for_each(|c| *c *= k[5]);
+                t.c_p.iter_mut().for_each(|c| *c *= k[6]);
             }
             if let Some(l) = &mut p.linear {
-                l.c_t0_n_per_revps2 *= k[7];
-                l.c_tv_n_per_mps_revps2 *= k[7];
-                l.c_q0_nm_per_revps2 *= k[8];
-                l.c_qv_nm_per_mps_revps2 *= k[8];
+                l.c_t0_n_per_revps2 *= k[5];
+                l.c_tv_n_per_mps_revps2 *= k[5];
+                l.c_q0_nm_per_revps2 *= k[6];
+                l.c_qv_nm_per_mps_revps2 *= k[6];
             }
             if let Some(c) = &mut p.constant {
-                c.c_t *= k[7];
-                c.c_q *= k[8];
+                c.c_t *= k[5];
+                c.c_q *= k[6];
             }
-            r.motor.time_constant_s *= k[9];
+            r.motor.time_constant_s *= k[7];
         }
         f.build(&a.path)
     }

@@ -82,7 +82,7 @@ fn the_draw_is_applied_to_the_aircraft_and_the_failures() {
             assert_eq!(m.mass_kg, nominal.airframe.mass_kg * d.factors[0]);
             assert_eq!(
                 m.inertia_cg_b_kgm2[(1, 1)],
-                nominal.airframe.inertia.iyy_kgm2 * d.factors[2]
+                nominal.airframe.inertia.iyy_kgm2 * d.factors[1]
             );
             assert_eq!(s.seed, d.sensor_seed);
             // The scenario's own failure (rotor 1 at 2 s) stays; the drawn one is added.

@@ -2,8 +2,8 @@
 
 A campaign flies one scenario ``runs`` times. Run ``k`` draws everything it varies from
 the stream ``(seed, k)`` (the Rust ``sim_cli::campaign``): sensor and turbulence seeds,
-a factor ``U(1 - spread, 1 + spread)`` on each aircraft parameter (mass, inertias, drag,
-lift slope, pitch damping, propeller thrust and torque, motor time constant) and, in a
+a factor ``U(1 - spread, 1 + spread)`` on each aircraft parameter (mass, inertia tensor,
+drag, lift slope, pitch damping, propeller thrust and torque, motor time constant) and, in a
 fraction ``rotor_failure_fraction`` of the runs, a rotor failure at a random time. A run
 is therefore the same wherever it is flown: on a Dask worker, in this process, or by
 ``tiltsim campaign`` on the command line, and the tables agree exactly.
