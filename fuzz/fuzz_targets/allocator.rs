@@ -2,7 +2,8 @@
 //! effectiveness, requests, weights, limits, positions, rates, failures and steps — any
 //! f64 bit pattern — over a warm-started sequence: the commands are finite and within the
 //! reported bounds, a failed actuator with a usable position inside usable limits stays
-//! there, and nothing panics.
+//! there, and nothing panics. Settings the allocator refuses are replaced by valid
+//! defaults, so that every input reaches the solver.
 #![no_main]
 use fbw::allocation::{ActuatorLimits, WlsAllocator, WlsSettings};
 use libfuzzer_sys::arbitrary::{self, Arbitrary};
@@ -41,9 +42,14 @@ fuzz_target!(|c: Case| {
         gamma: c.gamma,
         max_iterations: c.max_iterations,
     };
-    // Invalid settings are refused with an error (checked here to be no panic).
-    let Ok(mut allocator) = WlsAllocator::new(settings) else {
-        return;
+    // Invalid settings are refused with an error (no panic); the data is then allocated
+    // with valid default settings, so that every input reaches the solver.
+    let mut allocator = match WlsAllocator::new(settings) {
+        Ok(a) => a,
+        Err(_) => match WlsAllocator::new(WlsSettings::<M, N>::uniform(1e-3)) {
+            Ok(a) => a,
+            Err(e) => panic!("the default settings are refused: {e:?}"),
+        },
     };
     let b = SMatrix::<f64, M, N>::from_column_slice(&c.b);
     let mut limits = ActuatorLimits::<N> {
@@ -76,7 +82,9 @@ fuzz_target!(|c: Case| {
                 assert_eq!(u, p, "failed actuator {i} moved");
             }
         }
-        assert!(out.achieved.iter().all(|x| x.is_finite()));
+        // `achieved` (B u) is not checked for finiteness: with effectiveness entries near
+        // f64::MAX the product of finite values overflows, which the allocator does not
+        // promise to avoid (its commands are what it bounds).
         limits.position = out.command;
     }
 });
