@@ -77,7 +77,12 @@ fuzz_target!(|c: Case| {
                 limits.position_max[i],
                 limits.position[i],
             );
-            if limits.failed[i] && lo.is_finite() && hi.is_finite() && lo <= hi && p >= lo && p <= hi
+            if limits.failed[i]
+                && lo.is_finite()
+                && hi.is_finite()
+                && lo <= hi
+                && p >= lo
+                && p <= hi
             {
                 assert_eq!(u, p, "failed actuator {i} moved");
             }
