@@ -1002,6 +1002,25 @@ fn mirror_unit(u: &RotorUnit) -> RotorUnit {
 }
 
 impl PropellerFile {
+    /// Scales every thrust coefficient by `thrust` and every torque (power) coefficient
+    /// by `torque`, whichever propeller model the file uses (parameter studies).
+    pub fn scale_coefficients(&mut self, thrust: f64, torque: f64) {
+        if let Some(l) = &mut self.linear {
+            l.c_t0_n_per_revps2 *= thrust;
+            l.c_tv_n_per_mps_revps2 *= thrust;
+            l.c_q0_nm_per_revps2 *= torque;
+            l.c_qv_nm_per_mps_revps2 *= torque;
+        }
+        if let Some(t) = &mut self.table {
+            t.c_t.iter_mut().for_each(|c| *c *= thrust);
+            t.c_p.iter_mut().for_each(|c| *c *= torque);
+        }
+        if let Some(c) = &mut self.constant {
+            c.c_t *= thrust;
+            c.c_q *= torque;
+        }
+    }
+
     fn build(&self, path: &Path, p: &str) -> Result<Propeller> {
         positive(path, &format!("{p}diameter_m"), self.diameter_m)?;
         non_negative(

@@ -162,21 +162,7 @@ pub fn apply(file: &AircraftFile, d: &Draw) -> AircraftFile {
             *t *= pick(&d.tilt_lag_factors);
         }
         let (kt, kq) = (pick(&d.thrust_factors), pick(&d.torque_factors));
-        let p = &mut r.propeller;
-        if let Some(l) = &mut p.linear {
-            l.c_t0_n_per_revps2 *= kt;
-            l.c_tv_n_per_mps_revps2 *= kt;
-            l.c_q0_nm_per_revps2 *= kq;
-            l.c_qv_nm_per_mps_revps2 *= kq;
-        }
-        if let Some(t) = &mut p.table {
-            t.c_t.iter_mut().for_each(|c| *c *= kt);
-            t.c_p.iter_mut().for_each(|c| *c *= kq);
-        }
-        if let Some(c) = &mut p.constant {
-            c.c_t *= kt;
-            c.c_q *= kq;
-        }
+        r.propeller.scale_coefficients(kt, kq);
     }
     for (j, s) in f.surfaces.iter_mut().enumerate() {
         s.actuator.time_constant_s *= d.surface_lag_factors.get(j).copied().unwrap_or(1.0);
@@ -287,7 +273,13 @@ pub fn step_scenarios(base: &Scenario) -> Result<Vec<Scenario>> {
                 interpolation: Some("step".into()),
                 absolute: false,
             }];
-            Scenario::from_parsed(&base.path, &base.text, file)
+            Scenario::from_parts(
+                &base.path,
+                &base.text,
+                file,
+                base.aircraft.clone(),
+                base.aircraft_text.clone(),
+            )
         })
         .collect()
 }

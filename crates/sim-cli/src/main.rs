@@ -3,8 +3,10 @@
 //! tools and writing the trajectories to `out/checkcases/`. `tiltsim aircraft <file>`
 //! checks an aircraft definition and prints its derived properties; `tiltsim trim`,
 //! `linearize` and `envelope` trim it, linearize it and map its level-flight envelope;
-//! `tiltsim run <scenario>…` flies scenarios in the loop; `tiltsim margins <scenario>…`
-//! measures the FBW loops' stability margins.
+//! `tiltsim run <scenario>…` flies scenarios in the loop; `tiltsim campaign <scenario>`
+//! flies a Monte Carlo robustness campaign of one; `tiltsim margins` and `robustness`
+//! measure the FBW loops' stability margins and their robustness over sampled aircraft;
+//! `tiltsim stitch` builds and inspects stitched-model tables.
 use clap::{Parser, Subcommand};
 use sim_cli::checkcase_report::{comparison_table, default_cases, run_case};
 use std::path::PathBuf;
@@ -56,6 +58,9 @@ enum Command {
     /// Stitched-model tables: synthesize, build from an aircraft, inspect.
     #[command(subcommand)]
     Stitch(sim_cli::stitch_cli::StitchCommand),
+    /// A Monte Carlo robustness campaign of one scenario: aircraft parameters (±10 %),
+    /// sensor and turbulence seeds and rotor failures sampled per run; a CSV/JSON table.
+    Campaign(sim_cli::campaign_cli::CampaignArgs),
 }
 
 fn aircraft(files: Vec<PathBuf>) -> Result<bool, sim_cli::Error> {
@@ -125,6 +130,7 @@ fn main() -> ExitCode {
         Some(Command::Margins(args)) => sim_cli::margins_cli::run_margins(args),
         Some(Command::Robustness(args)) => sim_cli::robustness_cli::run_robustness(args),
         Some(Command::Stitch(cmd)) => sim_cli::stitch_cli::run(cmd),
+        Some(Command::Campaign(args)) => sim_cli::campaign_cli::campaign_command(args),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,
