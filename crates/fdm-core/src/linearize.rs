@@ -301,24 +301,28 @@ pub fn linearize(ac: &TiltRotor, env: &Environment, op: &OperatingPoint) -> Line
     }
 }
 
+/// Names and units of the first nine linear state coordinates: body velocity, body
+/// rates, Euler angles.
+pub const RIGID_BODY_STATE_NAMES: [(&str, &str); 9] = [
+    ("u", "m/s"),
+    ("v", "m/s"),
+    ("w", "m/s"),
+    ("p", "rad/s"),
+    ("q", "rad/s"),
+    ("r", "rad/s"),
+    ("phi", "rad"),
+    ("theta", "rad"),
+    ("psi", "rad"),
+];
+
 /// Name and unit of each linear state coordinate.
 pub fn state_name(i: usize) -> (&'static str, usize, &'static str) {
-    const BASE: [(&str, &str); 12] = [
-        ("u", "m/s"),
-        ("v", "m/s"),
-        ("w", "m/s"),
-        ("p", "rad/s"),
-        ("q", "rad/s"),
-        ("r", "rad/s"),
-        ("phi", "rad"),
-        ("theta", "rad"),
-        ("psi", "rad"),
-        ("north", "m"),
-        ("east", "m"),
-        ("down", "m"),
-    ];
-    if i < 12 {
-        (BASE[i].0, usize::MAX, BASE[i].1)
+    const POSITION: [(&str, &str); 3] = [("north", "m"), ("east", "m"), ("down", "m")];
+    if i < 9 {
+        let (n, u) = RIGID_BODY_STATE_NAMES[i];
+        (n, usize::MAX, u)
+    } else if i < 12 {
+        (POSITION[i - 9].0, usize::MAX, POSITION[i - 9].1)
     } else if i < 12 + MAX_ROTORS {
         ("rotor_speed", i - 12, "rev/s")
     } else if i < 12 + 2 * MAX_ROTORS {

@@ -428,7 +428,10 @@ pub fn sweep(scenario: &Scenario, point: BreakPoint, opts: &SweepOptions) -> Res
     let fbw = FbwController::new(&scenario.aircraft, scenario.controller_mode, period_s_ctl)?;
     let period_s = opts.period_ticks as f64 * period_s_ctl;
     let amplitude = match point {
-        BreakPoint::Moment(axis) => fbw_amplitude(&fbw, axis) * opts.moment_accel_radps2,
+        // The moment per unit angular acceleration of the axis (its inertia).
+        BreakPoint::Moment(axis) => {
+            fbw.data().inner.rate.inertia_kgm2[(axis, axis)] * opts.moment_accel_radps2
+        }
         BreakPoint::RotorSpeed(_) => opts.speed_revps,
     };
     let signal = Multisine::new(period_s, &opts.harmonics, amplitude);
@@ -474,11 +477,6 @@ pub fn sweep(scenario: &Scenario, point: BreakPoint, opts: &SweepOptions) -> Res
         &u,
         signal.omega_radps(),
     ))
-}
-
-/// The moment per unit angular acceleration of `axis` (the diagonal inertia) \[kg·m²\].
-fn fbw_amplitude(fbw: &FbwController, axis: usize) -> f64 {
-    fbw.data().inner.rate.inertia_kgm2[(axis, axis)]
 }
 
 #[cfg(test)]

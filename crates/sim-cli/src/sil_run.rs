@@ -652,6 +652,13 @@ pub fn run(
         v
     };
     let mut st_scratch = vec![0.0; 4 * st_x.len()];
+    let mut st_u = vec![0.0; st_map.inputs.len()];
+    // The tilt the stitched table schedules on: that of the first tilting rotor.
+    let st_tilt = s
+        .stitched
+        .as_ref()
+        .and_then(|t| t.tilt_axis)
+        .zip((0..nr).find(|&i| crate::trim_presets::tilting_mask(a) >> i & 1 == 1));
     if let Some(p) = st_plant.as_mut() {
         p.reset(&st_x)
             .map_err(|e| Error::Run(format!("stitched plant: {e:?}")))?;
@@ -790,16 +797,15 @@ pub fn run(
         }
 
         // 6. Plant step.
-        if let Some(p) = st_plant.as_mut() {
+        let mut x1 = if let Some(p) = st_plant.as_mut() {
             let u_all = fdm_core::linearize::input_of(&applied);
-            let u: Vec<f64> = st_map.inputs.iter().map(|&li| u_all[li]).collect();
-            if let (Some(ax), Some(i)) = (
-                s.stitched.as_ref().and_then(|t| t.tilt_axis),
-                (0..nr).find(|&i| crate::trim_presets::tilting_mask(a) >> i & 1 == 1),
-            ) {
+            for (u, &li) in st_u.iter_mut().zip(&st_map.inputs) {
+                *u = u_all[li];
+            }
+            if let Some((ax, i)) = st_tilt {
                 p.set_external(ax, applied.tilt_rad[i] / DEG);
             }
-            p.rk4_step(&mut st_x, &u, h, &mut st_scratch)
+            p.rk4_step(&mut st_x, &st_u, h, &mut st_scratch)
                 .map_err(|e| Error::Run(format!("stitched plant: {e:?}")))?;
             evaluations += 4;
             let mut lx = st_frame.to_lin(&AircraftState::from_vector(&x));
@@ -813,30 +819,18 @@ pub fn run(
             for i in 0..nr {
                 lx[12 + fdm_core::tiltrotor::MAX_ROTORS + i] = applied.tilt_rad[i];
             }
-            let mut x1 = st_frame.from_lin(&lx).to_vector();
-            normalize_quaternion(&mut x1);
-            k += 1;
-            if let Some(d) = check_state(s, k as f64 * h, &x1) {
-                events.push(RunEvent {
-                    time_s: d.time_s,
-                    kind: "failure",
-                    text: d.to_string(),
-                });
-                divergence = Some(d);
-                break;
-            }
-            x = x1;
-            continue;
-        }
-        let first = match k1 {
-            Some((dx, _)) => dx,
-            None => {
-                evaluations += 1;
-                m.rate(env, &x, &applied, &faults, &w_ned)
-            }
+            st_frame.from_lin(&lx).to_vector()
+        } else {
+            let first = match k1 {
+                Some((dx, _)) => dx,
+                None => {
+                    evaluations += 1;
+                    m.rate(env, &x, &applied, &faults, &w_ned)
+                }
+            };
+            let mut f = |y: &StateVector| m.rate(env, y, &applied, &faults, &w_ned);
+            integrate(s.integrator, &x, first, h, &mut f, &mut evaluations)
         };
-        let mut f = |y: &StateVector| m.rate(env, y, &applied, &faults, &w_ned);
-        let mut x1 = integrate(s.integrator, &x, first, h, &mut f, &mut evaluations);
         normalize_quaternion(&mut x1);
         k += 1;
         if let Some(d) = check_state(s, k as f64 * h, &x1) {

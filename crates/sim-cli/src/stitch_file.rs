@@ -14,18 +14,9 @@ use fdm_core::stitch_table::{
 };
 use std::path::Path;
 
-/// The names of the rigid-body states that open every table, with their units.
-pub const RIGID_NAMES: [(&str, &str); RIGID_STATES] = [
-    ("u", "m/s"),
-    ("v", "m/s"),
-    ("w", "m/s"),
-    ("p", "rad/s"),
-    ("q", "rad/s"),
-    ("r", "rad/s"),
-    ("phi", "rad"),
-    ("theta", "rad"),
-    ("psi", "rad"),
-];
+/// The names of the rigid-body states that open every table, with their units (those of
+/// the linear model's first coordinates).
+pub const RIGID_NAMES: [(&str, &str); RIGID_STATES] = fdm_core::linearize::RIGID_BODY_STATE_NAMES;
 
 /// One scheduling parameter.
 #[derive(Clone, Debug, PartialEq)]
