@@ -9,8 +9,8 @@
 //! request:        v = (M_req, X_req, Z_req)
 //! allocation:     B = ∂v/∂u and v₀ at the last commands u₀ (VehicleModel::evaluate),
 //!                 WLS on  B u ≈ v − v₀ + B u₀  within position and rate limits,
-//!                 preferred tilts from the caller, preferred speeds and surfaces at u₀
-//!                 and 0
+//!                 preferred tilts and speeds from the caller (speeds at u₀ when NaN),
+//!                 surfaces at 0
 //! ```
 //! `M_damp = ½ ρ V S (b² c_lp p, c̄² c_mq q, b² c_nr r) / 2` is the airframe's rate
 //! damping, plus the pitch stiffness `½ ρ V² S c̄ c_mα (α − α₀)` while an α measurement is
@@ -138,6 +138,9 @@ pub struct InnerLoopInput {
     pub force_request_n: [f64; 2],
     /// Preferred tilt of each engine \[rad\] (NaN: stay where it is).
     pub preferred_tilt_rad: [f64; MAX_ENGINES],
+    /// Preferred speed of each engine \[rev/s\] (NaN: stay where it is), e.g. the trim
+    /// speeds, so that the speeds do not wander in the allocation's null space.
+    pub preferred_speed_revps: [f64; MAX_ENGINES],
     /// Actuators known to have failed (speeds, tilts, surfaces, as in the actuator vector).
     pub failed: [bool; ACTUATORS],
     /// Flight-test excitation added to the moment request after the levels, L M N
@@ -543,7 +546,7 @@ impl InnerLoop {
             };
             self.limits.failed[i] = unused || input.failed[i];
             self.limits.preferred[i] = if i < TILT_OFFSET {
-                u0[i]
+                finite_or(input.preferred_speed_revps[i], u0[i])
             } else if i < SURFACE_OFFSET {
                 finite_or(input.preferred_tilt_rad[i - TILT_OFFSET], u0[i])
             } else {

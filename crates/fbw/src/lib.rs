@@ -29,6 +29,10 @@
 //! - [`inner_loop`]: the three levels in one step — attitude or rate command to actuator
 //!   commands through the WLS allocator over all actuators, with anti-windup, failed
 //!   actuators and the sensor fallbacks reported in its status.
+//! - [`velocity_level`] (METHODS §3.5): airspeed and climb-rate hold from hover to cruise
+//!   (pitot/barometer + accelerometer observers, incremental inversion of the force
+//!   request through the allocator, lift moved to the wing by pitch over a trimmed
+//!   transition schedule).
 //!
 //! # Example
 //! A 6.5 Hz structural mode on a roll-rate signal at 100 Hz is removed by the notch,
@@ -92,6 +96,7 @@ pub mod filters;
 pub mod inner_loop;
 pub mod rate_level;
 pub mod reference_model;
+pub mod velocity_level;
 
 pub use error::FbwError;
 

@@ -123,6 +123,7 @@ fn input(mode: InnerMode) -> InnerLoopInput {
         alpha_rad: f64::NAN,
         force_request_n: [0.0, -100.0],
         preferred_tilt_rad: [core::f64::consts::FRAC_PI_2; MAX_ENGINES],
+        preferred_speed_revps: [f64::NAN; MAX_ENGINES],
         failed: [false; ACTUATORS],
         excitation_nm: [0.0; 3],
     }

@@ -49,6 +49,7 @@ fn main() {
                 alpha_rad: f64::NAN,
                 force_request_n: [force[3], force[4]],
                 preferred_tilt_rad: [f64::NAN; MAX_ENGINES],
+                preferred_speed_revps: [f64::NAN; MAX_ENGINES],
                 failed: [false; ACTUATORS],
                 excitation_nm: [0.0; 3],
             };

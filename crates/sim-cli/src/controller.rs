@@ -55,6 +55,10 @@ pub struct ControllerSetup<'a> {
     /// The attitude of the initial condition (the trimmed attitude a controller engages
     /// at, as a pilot knows it from the trim sheet).
     pub initial_attitude: fdm_core::quaternion::EulerAngles,
+    /// The airspeed of the initial condition \[m/s\] (from the same trim sheet).
+    pub initial_airspeed_mps: f64,
+    /// The altitude of the initial condition \[m\].
+    pub initial_altitude_m: f64,
     /// The controller's sample period \[s\].
     pub period_s: f64,
 }

@@ -115,6 +115,9 @@ pub struct FbwFile {
     pub surface_min_airspeed_mps: f64,
     /// Surfaces fade in over \[m/s\].
     pub surface_fade_width_mps: f64,
+    /// The velocity level (`[fbw.velocity]`, [`crate::transition_schedule`]); needed by
+    /// the velocity mode only.
+    pub velocity: Option<crate::transition_schedule::VelocityFile>,
 }
 
 impl Default for FbwFile {
@@ -147,6 +150,7 @@ impl Default for FbwFile {
             airspeed_filter_time_constant_s: 0.2,
             surface_min_airspeed_mps: 5.0,
             surface_fade_width_mps: 3.0,
+            velocity: None,
         }
     }
 }

@@ -15,6 +15,14 @@
 //! the engagement commands. An invalid sensor is passed on as NaN: the fallbacks of the
 //! inner loop apply (module header of [`fbw::inner_loop`]).
 //!
+//! - velocity mode: the velocity level ([`fbw::velocity_level`]) holds the
+//!   `autopilot.airspeed_mps` and `autopilot.climb_mps` channels (the initial airspeed
+//!   and 0 when not scheduled) from the pitot, barometer and accelerometers; it commands
+//!   the force request, the pitch attitude and the preferred tilt, the roll stick banks
+//!   (trim roll + stick × roll limit) and the pedals command yaw rate (turns are
+//!   coordinated above the turn-coordination speed). The schedule of `[fbw.velocity]` is
+//!   trimmed when the controller is built ([`crate::transition_schedule`]).
+//!
 //! Actuators the health monitors report failed ([`PilotInput::actuator_health`]: a
 //! motor out, a stuck or floating tilt or surface) are removed from the allocation.
 //!
@@ -27,6 +35,7 @@ use crate::sensors::SensorFrame;
 use fbw::effectiveness::{ActuatorVector, ACTUATORS, MAX_ENGINES, SURFACE_OFFSET, TILT_OFFSET};
 use fbw::filters::{Filter, LowPass};
 use fbw::inner_loop::{InnerLoop, InnerLoopInput, InnerLoopOutput, InnerMode};
+use fbw::velocity_level::{FlightPhase, VelocityLevel, VelocityLevelInput, VelocityLevelOutput};
 use fdm_core::tiltrotor::{Commands, MAX_ROTORS, MAX_SURFACES};
 use fdm_core::Vector3;
 
@@ -48,13 +57,67 @@ fn failed_actuators(h: &fdm_core::tiltrotor::Faults) -> [bool; ACTUATORS] {
     failed
 }
 
+/// What the pilot commands (module header).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum FbwMode {
+    /// Body rates.
+    Rate,
+    /// Roll and pitch attitude, yaw rate.
+    #[default]
+    Attitude,
+    /// Airspeed and climb rate, bank, yaw rate.
+    Velocity,
+}
+
+impl FbwMode {
+    /// The mode named `name` in a scenario file (`rate`, `attitude`, `velocity`).
+    pub fn parse(name: &str) -> Option<Self> {
+        match name {
+            "rate" => Some(Self::Rate),
+            "attitude" => Some(Self::Attitude),
+            "velocity" => Some(Self::Velocity),
+            _ => None,
+        }
+    }
+
+    /// The inner-loop mode it flies.
+    pub fn inner(self) -> InnerMode {
+        match self {
+            Self::Rate => InnerMode::Rate,
+            Self::Attitude | Self::Velocity => InnerMode::Attitude,
+        }
+    }
+
+    /// Its name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Rate => "rate",
+            Self::Attitude => "attitude",
+            Self::Velocity => "velocity",
+        }
+    }
+}
+
+impl From<InnerMode> for FbwMode {
+    fn from(m: InnerMode) -> Self {
+        match m {
+            InnerMode::Rate => Self::Rate,
+            InnerMode::Attitude => Self::Attitude,
+        }
+    }
+}
+
 /// The FBW controller (module header).
 #[derive(Clone, Debug)]
 pub struct FbwController {
     data: FbwData,
-    mode: InnerMode,
+    mode: FbwMode,
     period_s: f64,
     inner: InnerLoop,
+    velocity: Option<VelocityLevel>,
+    velocity_out: Option<VelocityLevelOutput>,
+    initial_airspeed_mps: f64,
+    initial_altitude_m: f64,
     airspeed_filter: LowPass,
     initial: Commands,
     engaged: bool,
@@ -78,10 +141,17 @@ impl FbwController {
     /// A controller for the aircraft's FBW data at a sample period of `period_s`.
     pub fn new(
         aircraft: &crate::aircraft_file::Aircraft,
-        mode: InnerMode,
+        mode: impl Into<FbwMode>,
         period_s: f64,
     ) -> Result<Self> {
-        let data = fbw_data(aircraft)?;
+        let mode = mode.into();
+        let mut data = fbw_data(aircraft)?;
+        if mode == FbwMode::Velocity {
+            if let Some(w) = crate::transition_schedule::force_weights(aircraft) {
+                data.inner.allocation.virtual_weights[3] = w[0];
+                data.inner.allocation.virtual_weights[4] = w[1];
+            }
+        }
         let bad = |e: fbw::FbwError| {
             crate::error::Error::config(
                 &aircraft.path,
@@ -92,11 +162,26 @@ impl FbwController {
         let inner = InnerLoop::new(data.inner, period_s).map_err(bad)?;
         let airspeed_filter =
             LowPass::new(data.airspeed_filter_time_constant_s, period_s).map_err(bad)?;
+        let velocity = match mode {
+            FbwMode::Velocity => {
+                let p = crate::transition_schedule::velocity_params(
+                    aircraft,
+                    &data.inner,
+                    data.inner.rate.actuator_lag_s,
+                )?;
+                Some(VelocityLevel::new(p, period_s).map_err(bad)?)
+            }
+            _ => None,
+        };
         Ok(Self {
             data,
             mode,
             period_s,
             inner,
+            velocity,
+            velocity_out: None,
+            initial_airspeed_mps: 0.0,
+            initial_altitude_m: 0.0,
             airspeed_filter,
             initial: Commands::default(),
             engaged: false,
@@ -118,6 +203,11 @@ impl FbwController {
     /// ([`InnerLoopInput::excitation_nm`]; [`crate::loop_margins`] sweeps with it).
     pub fn set_excitation(&mut self, moment_nm: [f64; 3]) {
         self.excitation_nm = moment_nm;
+    }
+
+    /// The last velocity-level output (velocity mode).
+    pub fn last_velocity_output(&self) -> Option<&VelocityLevelOutput> {
+        self.velocity_out.as_ref()
     }
 
     /// The last inner-loop output.
@@ -150,8 +240,11 @@ impl Controller for FbwController {
             setup.initial_attitude.pitch_rad,
         ];
         self.period_s = setup.period_s;
+        self.initial_airspeed_mps = setup.initial_airspeed_mps;
+        self.initial_altitude_m = setup.initial_altitude_m;
         self.engaged = false;
         self.last = None;
+        self.velocity_out = None;
     }
 
     fn step(&mut self, _t_s: f64, sensors: &SensorFrame, pilot: &PilotInput) -> Commands {
@@ -181,6 +274,14 @@ impl Controller for FbwController {
             for i in 0..MAX_ENGINES {
                 self.trim_tilt_rad[i] = self.inner.commands()[TILT_OFFSET + i];
             }
+            if let Some(vl) = self.velocity.as_mut() {
+                vl.reset(
+                    self.initial_airspeed_mps,
+                    self.initial_altitude_m,
+                    self.trim_attitude_rad,
+                    self.force_hold_n,
+                );
+            }
             self.engaged = true;
         }
         let airspeed = if raw_airspeed.is_finite() {
@@ -188,14 +289,56 @@ impl Controller for FbwController {
         } else {
             f64::NAN
         };
+        // The velocity level (velocity mode).
+        self.velocity_out = None;
+        if let Some(vl) = self.velocity.as_mut() {
+            let f = &imu.value.specific_force_b_mps2;
+            let (achieved, requested) = match &self.last {
+                Some(o) => ([o.achieved[3], o.achieved[4]], [o.request[3], o.request[4]]),
+                None => (self.force_hold_n, self.force_hold_n),
+            };
+            let out = vl.step(&VelocityLevelInput {
+                airspeed_cmd_mps: pilot
+                    .autopilot("airspeed_mps")
+                    .unwrap_or(self.initial_airspeed_mps),
+                climb_cmd_mps: pilot.autopilot("climb_mps").unwrap_or(0.0),
+                pitot_mps: raw_airspeed,
+                ground_speed_mps: if sensors.gps.valid && imu.valid {
+                    let v = &sensors.gps.value.v_ned_mps;
+                    let psi = imu.value.euler.yaw_rad;
+                    v[0] * psi.cos() + v[1] * psi.sin()
+                } else {
+                    f64::NAN
+                },
+                baro_altitude_m: nan_unless(
+                    sensors.baro_altitude_m.valid,
+                    sensors.baro_altitude_m.value,
+                ),
+                specific_force_b_mps2: Vector3::new(
+                    nan_unless(imu.valid, f[0]),
+                    nan_unless(imu.valid, f[1]),
+                    nan_unless(imu.valid, f[2]),
+                ),
+                attitude_rad: attitude,
+                achieved_force_n: achieved,
+                requested_force_n: requested,
+            });
+            self.velocity_out = Some(out);
+        }
         let d = &self.data;
-        let command = match self.mode {
-            InnerMode::Attitude => Vector3::new(
+        let command = match (self.mode, &self.velocity_out) {
+            (FbwMode::Velocity, Some(v)) => Vector3::new(
+                self.trim_attitude_rad[0] + pilot.roll * d.attitude_limit_rad[0],
+                v.pitch_cmd_rad
+                    .clamp(-d.attitude_limit_rad[1], d.attitude_limit_rad[1]),
+                pilot.yaw * d.rate_limit_radps[2],
+            ),
+            (FbwMode::Attitude | FbwMode::Velocity, _) => Vector3::new(
                 self.trim_attitude_rad[0] + pilot.roll * d.attitude_limit_rad[0],
                 self.trim_attitude_rad[1] + pilot.pitch * d.attitude_limit_rad[1],
                 pilot.yaw * d.rate_limit_radps[2],
             ),
-            InnerMode::Rate => Vector3::new(
+            (FbwMode::Rate, _) => Vector3::new(
                 pilot.roll * d.rate_limit_radps[0],
                 pilot.pitch * d.rate_limit_radps[1],
                 pilot.yaw * d.rate_limit_radps[2],
@@ -222,18 +365,33 @@ impl Controller for FbwController {
                 }
             }
         }
+        let mut force_request_n = [
+            self.force_hold_n[0],
+            self.force_hold_n[1] * self.trim_cos / c,
+        ];
+        let mut airspeed = airspeed;
+        let mut preferred_speed_revps = [f64::NAN; MAX_ENGINES];
+        if let Some(v) = &self.velocity_out {
+            preferred_speed_revps = v.preferred_speed_revps;
+            force_request_n = v.force_request_n;
+            airspeed = v.airspeed_mps;
+            for (i, p) in preferred.iter_mut().enumerate() {
+                let e = &self.data.inner.vehicle.engines[i];
+                if i < self.data.inner.vehicle.engine_count && e.tilt_max_rad > e.tilt_min_rad {
+                    *p = v.preferred_tilt_rad.clamp(e.tilt_min_rad, e.tilt_max_rad);
+                }
+            }
+        }
         let input = InnerLoopInput {
-            mode: self.mode,
+            mode: self.mode.inner(),
             command,
             omega_b_radps: omega,
             attitude_rad: attitude,
             airspeed_mps: airspeed,
             alpha_rad: nan_unless(sensors.alpha_rad.valid, sensors.alpha_rad.value),
-            force_request_n: [
-                self.force_hold_n[0],
-                self.force_hold_n[1] * self.trim_cos / c,
-            ],
+            force_request_n,
             preferred_tilt_rad: preferred,
+            preferred_speed_revps,
             failed: failed_actuators(&pilot.actuator_health),
             excitation_nm: self.excitation_nm,
         };
@@ -251,9 +409,13 @@ impl Controller for FbwController {
     }
 
     fn mode(&self) -> &str {
-        match self.mode {
-            InnerMode::Attitude => "attitude",
-            InnerMode::Rate => "rate",
+        match (self.mode, &self.velocity_out) {
+            (FbwMode::Velocity, Some(v)) => match v.phase {
+                FlightPhase::Hover => "velocity/hover",
+                FlightPhase::Transition => "velocity/transition",
+                FlightPhase::Cruise => "velocity/cruise",
+            },
+            (m, _) => m.name(),
         }
     }
 
@@ -282,5 +444,20 @@ impl Controller for FbwController {
                 o.status.saturated.iter().filter(|s| **s).count() as f64,
             ),
         ]);
+        if let Some(v) = &self.velocity_out {
+            out.extend([
+                ("airspeed_est_mps", v.airspeed_mps),
+                ("airspeed_ref_mps", v.airspeed_ref_mps),
+                ("altitude_est_m", v.altitude_m),
+                ("altitude_ref_m", v.altitude_ref_m),
+                ("climb_est_mps", v.climb_mps),
+                ("climb_ref_mps", v.climb_ref_mps),
+                ("accel_cmd_x_mps2", v.accel_cmd_mps2[0]),
+                ("accel_cmd_up_mps2", v.accel_cmd_mps2[1]),
+                ("pitch_cmd_deg", v.pitch_cmd_rad * r),
+                ("pitch_correction_deg", v.pitch_correction_rad * r),
+                ("preferred_tilt_deg", v.preferred_tilt_rad * r),
+            ]);
+        }
     }
 }

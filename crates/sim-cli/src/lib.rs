@@ -49,6 +49,7 @@ pub mod stitch_file;
 pub mod stitch_kinematics;
 pub mod stitch_synth;
 pub mod trajectory;
+pub mod transition_schedule;
 pub mod trim_cli;
 pub mod trim_grid;
 pub mod trim_presets;

@@ -16,7 +16,7 @@
 //!                    # model = "nonlinear" | "stitched" with table = "t.tss"
 //!                    # (tiltsim stitch build; checked against the aircraft)
 //! [controller]       # kind = "open_loop" or "fbw", rate_hz = 100, delay = false,
-//!                    # mode = "attitude" or "rate" (fbw: crate::fbw_controller)
+//!                    # mode = "attitude", "rate" or "velocity" (fbw: crate::fbw_controller)
 //! [logging]          # rate_hz = 100, forces = true, frames = true
 //! [wind]             # steady_ned_mps; [wind.shear] w20_ned_mps, category_c;
 //!                    # [[wind.gust]] start_s, amplitude_ned_mps, length_m | rise_time_s,
@@ -559,7 +559,7 @@ pub struct Scenario {
     /// Controller name.
     pub controller_kind: String,
     /// FBW mode (`controller.mode`).
-    pub controller_mode: fbw::inner_loop::InnerMode,
+    pub controller_mode: crate::fbw_controller::FbwMode,
     /// Plant steps per controller tick.
     pub controller_steps: u64,
     /// One-tick computation delay.
@@ -741,22 +741,22 @@ fn build(
     }
     let stitched = stitched_table(path, &f.plant, integrator, &aircraft)?;
     let controller_steps = whole_steps(path, "controller.rate_hz", f.controller.rate_hz, h)?;
+    use crate::fbw_controller::FbwMode;
     let controller_mode = match (f.controller.kind.as_str(), f.controller.mode.as_deref()) {
-        ("open_loop", None) => fbw::inner_loop::InnerMode::Attitude,
+        ("open_loop", None) => FbwMode::Attitude,
         ("open_loop", Some(_)) => {
             return Err(cfg(
                 "controller.mode",
                 "only the fbw controller has modes".into(),
             ));
         }
-        ("fbw", None | Some("attitude")) => fbw::inner_loop::InnerMode::Attitude,
-        ("fbw", Some("rate")) => fbw::inner_loop::InnerMode::Rate,
-        ("fbw", Some(other)) => {
-            return Err(cfg(
+        ("fbw", None) => FbwMode::Attitude,
+        ("fbw", Some(name)) => FbwMode::parse(name).ok_or_else(|| {
+            cfg(
                 "controller.mode",
-                format!("unknown mode {other:?}: expected \"attitude\" or \"rate\""),
-            ));
-        }
+                format!("unknown mode {name:?}: expected \"attitude\", \"rate\" or \"velocity\""),
+            )
+        })?,
         (other, _) => {
             return Err(cfg(
                 "controller.kind",

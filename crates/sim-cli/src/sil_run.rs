@@ -590,12 +590,13 @@ pub fn run(
         None => None,
     };
 
+    let flight0 = FlightCondition::evaluate(env, &state0.body, &s.wind.steady_ned_mps);
     controller.reset(&ControllerSetup {
         aircraft: a,
         initial_commands: commands0,
-        initial_attitude: FlightCondition::evaluate(env, &state0.body, &Vector3::zeros())
-            .q_nb
-            .to_euler(),
+        initial_attitude: flight0.q_nb.to_euler(),
+        initial_airspeed_mps: flight0.airspeed_mps,
+        initial_altitude_m: flight0.geodetic.altitude_m,
         period_s: h * s.controller_steps as f64,
     });
 

@@ -101,6 +101,8 @@ proptest! {
             aircraft: &s.aircraft,
             initial_commands: *c0,
             initial_attitude: Default::default(),
+            initial_airspeed_mps: 0.0,
+            initial_altitude_m: 0.0,
             period_s,
         });
         for (k, (frame, pilot)) in ticks.iter().enumerate() {

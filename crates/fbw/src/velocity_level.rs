@@ -1,0 +1,661 @@
+//! Velocity level (METHODS §3.5): airspeed hold and climb-rate hold from hover to
+//! wing-borne cruise, one law everywhere, on top of the inner loops.
+//!
+//! # Observers (the thesis sensors: pitot, barometer, accelerometers)
+//! The kinematic acceleration in the heading-level frame (x along the heading, z down)
+//! comes from the specific force: `a_h = R_θΦ f_b + (0, 0, g)` with `R_θΦ = R_y(θ) R_x(Φ)`.
+//! - airspeed: `V̂̇ = a_h,x − b̂_x + l₁ (V_pitot − V̂)`, `b̂̇_x = −l₂ (V_pitot − V̂)`,
+//!   `l₁ = 2 ζ ω_V`, `l₂ = ω_V²` (ζ = 1/√2): the accelerometer carries the fast part, the
+//!   noisy pitot the slow part and the accelerometer bias; below
+//!   `pitot_min_airspeed_mps` (and when the pitot fails) the GPS ground speed along the
+//!   heading replaces the pitot, which measures a magnitude and cannot tell a backward
+//!   drift in hover;
+//! - climb: the barometer measures altitude, so the model is the triple integrator
+//!   (h, ḣ, a-bias) [B 6.13]: `ĥ̇ = v̂ + l₁ e`, `v̂̇ = a_up − b̂ + l₂ e`, `b̂̇ = −l₃ e`,
+//!   `e = h_baro − ĥ`, error polynomial `s³ + l₁ s² + l₂ s + l₃ = (s + ω_h)³`.
+//!
+//! # Laws
+//! References: the airspeed command through a first-order model with acceleration,
+//! deceleration and jerk limits (`V_ref`, `a_ref`), kept within a lead of `V̂`; the climb-rate command through an
+//! acceleration limit, integrated into an altitude reference `h_ref` (the pilot's climb
+//! rate becomes a position reference, METHODS §3.5). The linear controllers see two
+//! integrator chains and command accelerations:
+//!
+//! ```text
+//! a_x,cmd  = a_ref + k_V (V_ref − V̂) + k_iV ∫(V_ref − V̂)
+//! a_up,cmd = ḣ_ref' + ω² (h_ref − ĥ) + 2ζω (ḣ_ref − v̂) + k_ih ∫(h_ref − ĥ)
+//! ```
+//!
+//! # Exact linearization through the allocator
+//! The accelerations become the body force request of the propellers and surfaces by
+//! incremental inversion: the accelerometers measure the aerodynamic plus propeller force,
+//! `m f_b = F_aero + F_prop`, so with the propeller force the on-board model finds at the
+//! last commands (through the actuator lag), both through the same low-pass,
+//!
+//! `F_req,b = F̄_prop,b + m R_θΦᵀ (a_cmd − ā_h)`  (x and z components),
+//!
+//! which the allocator meets with tilt and rotor speed together (the local linearization
+//! of each engine's force in tilt and speed is its `B`). The plant seen by the linear laws
+//! is then two integrators behind the filter lag, at every airspeed: no gain schedule,
+//! and the model's aerodynamic errors are measured rather than modelled. Rotor speeds stay
+//! above `n_min` by the allocator's limits.
+//!
+//! # Wing and propellers share the lift
+//! The [`TransitionSchedule`] (level-flight trims over airspeed) gives the trim pitch
+//! `Θ_s(V)`, the propellers' body-z force `Z_s(V)` and the airframe's share of the lift
+//! `σ(V)` (0 in hover, 1 in cruise). The pitch command is `Θ_s(V̂) + ΔΘ` with
+//! `ΔΘ̇ = −k_Θ σ (Z_req − Z_s)/(m g) − (1 − σ) ΔΘ / τ_Θ`: where the wing can lift, a
+//! propeller force beyond the trim share is moved onto the wing by pitching (the α loop
+//! of METHODS §3.5 without an α sensor); in hover the correction washes out. A braking
+//! force the allocator cannot meet (`X_req < X_achieved`) raises the nose at
+//! `k_ΘX (X_achieved − X_req)/(m g)`: the thrust then brakes. The
+//! preferred tilt and rotor speeds of the allocator are the schedule's at `V̂` (without
+//! them the speeds and tilts wander in the allocation's null space, towards rotors at
+//! their limits).
+//!
+//! # Flight phase
+//! By the schedule's airframe share at `V̂`: hover below [`HOVER_SHARE`], cruise above
+//! [`CRUISE_SHARE`], transition between.
+//!
+//! # Anti-windup and fallbacks
+//! The integrators of an axis freeze while the allocator leaves that force axis unmet by
+//! more than [`FORCE_SATURATION_FRACTION`] of the weight; the pitch correction is clamped.
+//! A non-finite pitot or barometer sample is skipped (the observer runs on the
+//! accelerometers); non-finite accelerations or attitude hold the last valid ones; a state
+//! driven non-finite by overflowing inputs restarts the level from the measurements.
+//! Whatever the inputs, every output is finite.
+use crate::effectiveness::MAX_ENGINES;
+use crate::error::{non_negative, positive};
+use crate::FbwError;
+use nalgebra::{Matrix3, Vector3};
+
+/// Most points of a [`TransitionSchedule`].
+pub const MAX_SCHEDULE_POINTS: usize = 24;
+/// Airframe share of lift below which the phase is hover.
+pub const HOVER_SHARE: f64 = 0.1;
+/// Airframe share of lift above which the phase is cruise.
+pub const CRUISE_SHARE: f64 = 0.9;
+/// Unmet force (share of the weight) above which a force axis counts as saturated.
+pub const FORCE_SATURATION_FRACTION: f64 = 0.02;
+
+/// One level-flight trim of the schedule.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SchedulePoint {
+    /// Airspeed \[m/s\].
+    pub airspeed_mps: f64,
+    /// Tilt of the tilting engines \[rad\].
+    pub tilt_rad: f64,
+    /// Pitch attitude \[rad\].
+    pub pitch_rad: f64,
+    /// Body-z force of the propellers and surfaces by the on-board model \[N\].
+    pub force_z_n: f64,
+    /// Airframe share of the lift (0 … 1).
+    pub airframe_share: f64,
+    /// Rotor speeds of the trim \[rev/s\] (the allocator's preferred speeds).
+    pub speed_revps: [f64; MAX_ENGINES],
+}
+
+/// Level-flight trims over airspeed, interpolated linearly (clamped at the ends).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TransitionSchedule {
+    points: [SchedulePoint; MAX_SCHEDULE_POINTS],
+    len: usize,
+}
+
+impl TransitionSchedule {
+    /// A schedule from 1 … [`MAX_SCHEDULE_POINTS`] points with finite values and strictly
+    /// increasing airspeeds.
+    pub fn new(points: &[SchedulePoint]) -> Result<Self, FbwError> {
+        if points.is_empty() || points.len() > MAX_SCHEDULE_POINTS {
+            return Err(FbwError::InvalidParameter {
+                parameter: "schedule points",
+                value: points.len() as f64,
+                reason: "must be 1 … MAX_SCHEDULE_POINTS",
+            });
+        }
+        let mut s = Self {
+            points: [SchedulePoint::default(); MAX_SCHEDULE_POINTS],
+            len: points.len(),
+        };
+        for (k, p) in points.iter().enumerate() {
+            let all = [
+                p.airspeed_mps,
+                p.tilt_rad,
+                p.pitch_rad,
+                p.force_z_n,
+                p.airframe_share,
+            ];
+            if all
+                .iter()
+                .chain(p.speed_revps.iter())
+                .any(|x| !x.is_finite())
+            {
+                return Err(FbwError::InvalidParameter {
+                    parameter: "schedule point",
+                    value: p.airspeed_mps,
+                    reason: "every value must be finite",
+                });
+            }
+            if k > 0 && !(p.airspeed_mps > points[k - 1].airspeed_mps) {
+                return Err(FbwError::InvalidParameter {
+                    parameter: "schedule airspeed_mps",
+                    value: p.airspeed_mps,
+                    reason: "airspeeds must increase strictly",
+                });
+            }
+            s.points[k] = SchedulePoint {
+                airframe_share: p.airframe_share.clamp(0.0, 1.0),
+                ..*p
+            };
+        }
+        Ok(s)
+    }
+
+    /// The points.
+    pub fn points(&self) -> &[SchedulePoint] {
+        &self.points[..self.len]
+    }
+
+    /// The schedule at `airspeed_mps` (a non-finite airspeed gives the first point).
+    pub fn at(&self, airspeed_mps: f64) -> SchedulePoint {
+        let p = self.points();
+        let v = airspeed_mps;
+        if !v.is_finite() || v <= p[0].airspeed_mps {
+            return p[0];
+        }
+        for k in 1..p.len() {
+            if v <= p[k].airspeed_mps {
+                let (a, b) = (&p[k - 1], &p[k]);
+                let w = (v - a.airspeed_mps) / (b.airspeed_mps - a.airspeed_mps);
+                let mix = |x: f64, y: f64| x + w * (y - x);
+                let mut speed_revps = [0.0; MAX_ENGINES];
+                for i in 0..MAX_ENGINES {
+                    speed_revps[i] = mix(a.speed_revps[i], b.speed_revps[i]);
+                }
+                return SchedulePoint {
+                    airspeed_mps: v,
+                    tilt_rad: mix(a.tilt_rad, b.tilt_rad),
+                    pitch_rad: mix(a.pitch_rad, b.pitch_rad),
+                    force_z_n: mix(a.force_z_n, b.force_z_n),
+                    airframe_share: mix(a.airframe_share, b.airframe_share),
+                    speed_revps,
+                };
+            }
+        }
+        p[p.len() - 1]
+    }
+}
+
+/// Gains and limits of the velocity level.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VelocityLevelParams {
+    /// Mass \[kg\].
+    pub mass_kg: f64,
+    /// Gravity \[m/s²\].
+    pub gravity_mps2: f64,
+    /// Airspeed observer bandwidth ω_V \[rad/s\].
+    pub airspeed_observer_radps: f64,
+    /// Airspeed below which the observer takes the GPS ground speed along the heading
+    /// instead of the pitot (which measures a magnitude, not a direction) \[m/s\].
+    pub pitot_min_airspeed_mps: f64,
+    /// Climb observer bandwidth ω_h \[rad/s\].
+    pub climb_observer_radps: f64,
+    /// Airspeed reference: time constant \[s\], acceleration limit \[m/s²\], jerk limit
+    /// \[m/s³\].
+    pub airspeed_ref_time_constant_s: f64,
+    /// Acceleration limit of the airspeed reference \[m/s²\].
+    pub airspeed_accel_limit_mps2: f64,
+    /// Deceleration limit of the airspeed reference \[m/s²\].
+    pub airspeed_decel_limit_mps2: f64,
+    /// Largest lead of the airspeed reference over the estimate \[m/s\]: a reference the
+    /// aircraft cannot follow waits for it (no run-away, no wind-up).
+    pub airspeed_ref_lead_mps: f64,
+    /// Jerk limit of the airspeed reference \[m/s³\].
+    pub airspeed_jerk_limit_mps3: f64,
+    /// `k_V` \[1/s\] and `k_iV` \[1/s²\].
+    pub airspeed_gains: [f64; 2],
+    /// Vertical acceleration limit of the climb-rate reference \[m/s²\].
+    pub climb_accel_limit_mps2: f64,
+    /// ω \[rad/s\], ζ and `k_ih` \[1/s³\] of the altitude law.
+    pub climb_gains: [f64; 3],
+    /// Time constant of the incremental-inversion low-pass \[s\].
+    pub inversion_filter_s: f64,
+    /// Actuator lag the propeller-force estimate is delayed by \[s\].
+    pub actuator_lag_s: f64,
+    /// `k_Θ` \[rad/s\] of the pitch correction.
+    pub pitch_gain_radps: f64,
+    /// `k_ΘX` \[rad/s\]: pitch-up per unmet braking force (share of the weight): the nose
+    /// comes up to decelerate where the tilt alone cannot.
+    pub pitch_brake_gain_radps: f64,
+    /// Wash-out time constant τ_Θ of the pitch correction in hover \[s\].
+    pub pitch_washout_s: f64,
+    /// Limit of the pitch correction `|ΔΘ|` \[rad\].
+    pub pitch_correction_limit_rad: f64,
+    /// Limit of the integrators' contribution to each acceleration \[m/s²\].
+    pub integrator_limit_mps2: f64,
+    /// The level-flight trims.
+    pub schedule: TransitionSchedule,
+}
+
+/// Flight phase (module header).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum FlightPhase {
+    /// Propeller-borne.
+    #[default]
+    Hover,
+    /// Lift shared.
+    Transition,
+    /// Wing-borne.
+    Cruise,
+}
+
+/// Measurements and commands of one step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VelocityLevelInput {
+    /// Airspeed command \[m/s\].
+    pub airspeed_cmd_mps: f64,
+    /// Climb-rate command (up positive) \[m/s\].
+    pub climb_cmd_mps: f64,
+    /// Pitot airspeed \[m/s\] (NaN: no sample).
+    pub pitot_mps: f64,
+    /// GPS ground speed along the heading \[m/s\] (NaN: no fix).
+    pub ground_speed_mps: f64,
+    /// Barometric altitude \[m\] (NaN: no sample).
+    pub baro_altitude_m: f64,
+    /// Specific force, body axes \[m/s²\].
+    pub specific_force_b_mps2: Vector3<f64>,
+    /// Roll and pitch \[rad\].
+    pub attitude_rad: [f64; 2],
+    /// Body x and z force of the propellers and surfaces at the last commands, by the
+    /// on-board model \[N\].
+    pub achieved_force_n: [f64; 2],
+    /// The force request of the last step \[N\] (for the anti-windup).
+    pub requested_force_n: [f64; 2],
+}
+
+/// Outputs of one step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VelocityLevelOutput {
+    /// Body x and z force request of the propellers and surfaces \[N\].
+    pub force_request_n: [f64; 2],
+    /// Pitch attitude command \[rad\].
+    pub pitch_cmd_rad: f64,
+    /// Preferred tilt of the tilting engines \[rad\].
+    pub preferred_tilt_rad: f64,
+    /// Preferred rotor speeds (the schedule's trim speeds) \[rev/s\].
+    pub preferred_speed_revps: [f64; MAX_ENGINES],
+    /// Estimated airspeed \[m/s\].
+    pub airspeed_mps: f64,
+    /// Estimated altitude \[m\] and climb rate \[m/s\].
+    pub altitude_m: f64,
+    /// Estimated climb rate (up positive) \[m/s\].
+    pub climb_mps: f64,
+    /// References: airspeed \[m/s\], altitude \[m\], climb rate \[m/s\].
+    pub airspeed_ref_mps: f64,
+    /// Altitude reference \[m\].
+    pub altitude_ref_m: f64,
+    /// Climb-rate reference \[m/s\].
+    pub climb_ref_mps: f64,
+    /// Commanded accelerations along the heading and up \[m/s²\].
+    pub accel_cmd_mps2: [f64; 2],
+    /// Pitch correction ΔΘ \[rad\].
+    pub pitch_correction_rad: f64,
+    /// Flight phase.
+    pub phase: FlightPhase,
+}
+
+/// The velocity level (module header).
+#[derive(Clone, Copy, Debug)]
+pub struct VelocityLevel {
+    p: VelocityLevelParams,
+    dt_s: f64,
+    // Observers.
+    v_hat_mps: f64,
+    bx_hat_mps2: f64,
+    h_hat_m: f64,
+    vz_hat_mps: f64,
+    bz_hat_mps2: f64,
+    // References.
+    v_ref_mps: f64,
+    a_ref_mps2: f64,
+    h_ref_m: f64,
+    vz_ref_mps: f64,
+    // Laws.
+    int_v_mps2: f64,
+    int_h_mps2: f64,
+    pitch_corr_rad: f64,
+    // Inversion.
+    accel_h_f: [f64; 2],
+    force_lag_n: [f64; 2],
+    force_f_n: [f64; 2],
+    attitude_rad: [f64; 2],
+    specific_force_b: Vector3<f64>,
+}
+
+fn finite_or(x: f64, fallback: f64) -> f64 {
+    if x.is_finite() {
+        x
+    } else {
+        fallback
+    }
+}
+
+/// `R_θΦ = R_y(θ) R_x(Φ)`: body axes to the heading-level frame.
+fn body_to_level(roll_rad: f64, pitch_rad: f64) -> Matrix3<f64> {
+    let (sf, cf) = (libm::sin(roll_rad), libm::cos(roll_rad));
+    let (st, ct) = (libm::sin(pitch_rad), libm::cos(pitch_rad));
+    Matrix3::new(
+        ct,
+        st * sf,
+        st * cf, //
+        0.0,
+        cf,
+        -sf, //
+        -st,
+        ct * sf,
+        ct * cf,
+    )
+}
+
+impl VelocityLevel {
+    /// A velocity level stepping every `dt_s` (validates the parameters).
+    pub fn new(params: VelocityLevelParams, dt_s: f64) -> Result<Self, FbwError> {
+        positive("dt_s", dt_s)?;
+        positive("mass_kg", params.mass_kg)?;
+        positive("gravity_mps2", params.gravity_mps2)?;
+        positive("airspeed_observer_radps", params.airspeed_observer_radps)?;
+        positive("climb_observer_radps", params.climb_observer_radps)?;
+        non_negative("pitot_min_airspeed_mps", params.pitot_min_airspeed_mps)?;
+        positive(
+            "airspeed_ref_time_constant_s",
+            params.airspeed_ref_time_constant_s,
+        )?;
+        positive(
+            "airspeed_accel_limit_mps2",
+            params.airspeed_accel_limit_mps2,
+        )?;
+        positive(
+            "airspeed_decel_limit_mps2",
+            params.airspeed_decel_limit_mps2,
+        )?;
+        positive("airspeed_ref_lead_mps", params.airspeed_ref_lead_mps)?;
+        positive("airspeed_jerk_limit_mps3", params.airspeed_jerk_limit_mps3)?;
+        positive("climb_accel_limit_mps2", params.climb_accel_limit_mps2)?;
+        for g in params.airspeed_gains {
+            non_negative("airspeed_gains", g)?;
+        }
+        for g in params.climb_gains {
+            non_negative("climb_gains", g)?;
+        }
+        non_negative("inversion_filter_s", params.inversion_filter_s)?;
+        non_negative("actuator_lag_s", params.actuator_lag_s)?;
+        non_negative("pitch_gain_radps", params.pitch_gain_radps)?;
+        non_negative("pitch_brake_gain_radps", params.pitch_brake_gain_radps)?;
+        positive("pitch_washout_s", params.pitch_washout_s)?;
+        non_negative(
+            "pitch_correction_limit_rad",
+            params.pitch_correction_limit_rad,
+        )?;
+        non_negative("integrator_limit_mps2", params.integrator_limit_mps2)?;
+        let mut s = Self {
+            p: params,
+            dt_s,
+            v_hat_mps: 0.0,
+            bx_hat_mps2: 0.0,
+            h_hat_m: 0.0,
+            vz_hat_mps: 0.0,
+            bz_hat_mps2: 0.0,
+            v_ref_mps: 0.0,
+            a_ref_mps2: 0.0,
+            h_ref_m: 0.0,
+            vz_ref_mps: 0.0,
+            int_v_mps2: 0.0,
+            int_h_mps2: 0.0,
+            pitch_corr_rad: 0.0,
+            accel_h_f: [0.0; 2],
+            force_lag_n: [0.0; 2],
+            force_f_n: [0.0; 2],
+            attitude_rad: [0.0; 2],
+            specific_force_b: Vector3::new(0.0, 0.0, -params.gravity_mps2),
+        };
+        s.reset(0.0, 0.0, [0.0; 2], [0.0; 2]);
+        Ok(s)
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &VelocityLevelParams {
+        &self.p
+    }
+
+    /// Engages in steady flight at `airspeed_mps` and `altitude_m` with the attitude and
+    /// the propeller force of the engagement commands: references at the estimates,
+    /// integrators cleared, the pitch correction set so that the pitch command is the
+    /// engagement pitch (bumpless).
+    pub fn reset(
+        &mut self,
+        airspeed_mps: f64,
+        altitude_m: f64,
+        attitude_rad: [f64; 2],
+        force_n: [f64; 2],
+    ) {
+        let v = finite_or(airspeed_mps, 0.0).max(0.0);
+        let h = finite_or(altitude_m, 0.0);
+        self.attitude_rad = [
+            finite_or(attitude_rad[0], 0.0),
+            finite_or(attitude_rad[1], 0.0),
+        ];
+        self.v_hat_mps = v;
+        self.bx_hat_mps2 = 0.0;
+        self.h_hat_m = h;
+        self.vz_hat_mps = 0.0;
+        self.bz_hat_mps2 = 0.0;
+        self.v_ref_mps = v;
+        self.a_ref_mps2 = 0.0;
+        self.h_ref_m = h;
+        self.vz_ref_mps = 0.0;
+        self.int_v_mps2 = 0.0;
+        self.int_h_mps2 = 0.0;
+        let lim = self.p.pitch_correction_limit_rad;
+        self.pitch_corr_rad =
+            (self.attitude_rad[1] - self.p.schedule.at(v).pitch_rad).clamp(-lim, lim);
+        self.accel_h_f = [0.0; 2];
+        let f = [finite_or(force_n[0], 0.0), finite_or(force_n[1], 0.0)];
+        self.force_lag_n = f;
+        self.force_f_n = f;
+        self.specific_force_b = body_to_level(self.attitude_rad[0], self.attitude_rad[1])
+            .transpose()
+            * Vector3::new(0.0, 0.0, -self.p.gravity_mps2);
+    }
+
+    /// One step (module header).
+    pub fn step(&mut self, input: &VelocityLevelInput) -> VelocityLevelOutput {
+        let p = self.p;
+        let dt = self.dt_s;
+        let g = p.gravity_mps2;
+        let m = p.mass_kg;
+        for k in 0..2 {
+            if input.attitude_rad[k].is_finite() {
+                self.attitude_rad[k] = input.attitude_rad[k];
+            }
+        }
+        if input.specific_force_b_mps2.iter().all(|x| x.is_finite()) {
+            self.specific_force_b = input.specific_force_b_mps2;
+        }
+        let r = body_to_level(self.attitude_rad[0], self.attitude_rad[1]);
+        let a_h = r * self.specific_force_b + Vector3::new(0.0, 0.0, g);
+        let (a_x, a_up) = (a_h[0], -a_h[2]);
+
+        // Observers: predict over the step with the accelerometers, then correct with
+        // this tick's pitot (or GPS) and barometer samples.
+        self.v_hat_mps += dt * (a_x - self.bx_hat_mps2);
+        self.h_hat_m += dt * self.vz_hat_mps + 0.5 * dt * dt * (a_up - self.bz_hat_mps2);
+        self.vz_hat_mps += dt * (a_up - self.bz_hat_mps2);
+        let wv = p.airspeed_observer_radps;
+        let slow = self.v_hat_mps < p.pitot_min_airspeed_mps;
+        let measured =
+            if (slow || !input.pitot_mps.is_finite()) && input.ground_speed_mps.is_finite() {
+                input.ground_speed_mps
+            } else {
+                input.pitot_mps
+            };
+        if measured.is_finite() {
+            let e_v = measured - self.v_hat_mps;
+            self.v_hat_mps += dt * core::f64::consts::SQRT_2 * wv * e_v;
+            self.bx_hat_mps2 -= dt * wv * wv * e_v;
+        }
+        let wh = p.climb_observer_radps;
+        if input.baro_altitude_m.is_finite() {
+            let e_h = input.baro_altitude_m - self.h_hat_m;
+            self.h_hat_m += dt * 3.0 * wh * e_h;
+            self.vz_hat_mps += dt * 3.0 * wh * wh * e_h;
+            self.bz_hat_mps2 -= dt * wh * wh * wh * e_h;
+        }
+        let v_hat = self.v_hat_mps;
+
+        // References.
+        let v_cmd = finite_or(input.airspeed_cmd_mps, self.v_ref_mps).max(0.0);
+        let a_target = ((v_cmd - self.v_ref_mps) / p.airspeed_ref_time_constant_s)
+            .clamp(-p.airspeed_decel_limit_mps2, p.airspeed_accel_limit_mps2);
+        let jerk = p.airspeed_jerk_limit_mps3 * dt;
+        self.a_ref_mps2 += (a_target - self.a_ref_mps2).clamp(-jerk, jerk);
+        let lead = p.airspeed_ref_lead_mps;
+        self.v_ref_mps = (self.v_ref_mps + dt * self.a_ref_mps2)
+            .clamp(v_hat - lead, v_hat + lead)
+            .max(0.0);
+        let vz_cmd = finite_or(input.climb_cmd_mps, self.vz_ref_mps);
+        let dvz = (vz_cmd - self.vz_ref_mps).clamp(
+            -p.climb_accel_limit_mps2 * dt,
+            p.climb_accel_limit_mps2 * dt,
+        );
+        self.vz_ref_mps += dvz;
+        let az_ref = dvz / dt;
+        self.h_ref_m += dt * self.vz_ref_mps;
+
+        // Anti-windup: the force axes the allocator left unmet.
+        let unmet = |k: usize| {
+            (input.requested_force_n[k] - input.achieved_force_n[k]).abs()
+                > FORCE_SATURATION_FRACTION * m * g
+        };
+        let (sat_x, sat_z) = (unmet(0), unmet(1));
+
+        // Linear laws.
+        let [kv, kiv] = p.airspeed_gains;
+        let ev = self.v_ref_mps - v_hat;
+        let lim = p.integrator_limit_mps2;
+        if !sat_x {
+            self.int_v_mps2 = (self.int_v_mps2 + dt * kiv * ev).clamp(-lim, lim);
+        }
+        let ax_cmd = self.a_ref_mps2 + kv * ev + self.int_v_mps2;
+        let [w, zeta, kih] = p.climb_gains;
+        let eh = self.h_ref_m - self.h_hat_m;
+        if !sat_z {
+            self.int_h_mps2 = (self.int_h_mps2 + dt * kih * eh).clamp(-lim, lim);
+        }
+        let aup_cmd = az_ref
+            + w * w * eh
+            + 2.0 * zeta * w * (self.vz_ref_mps - self.vz_hat_mps)
+            + self.int_h_mps2;
+
+        // Incremental inversion.
+        let lp = |tau: f64| {
+            if tau > 0.0 {
+                1.0 - libm::exp(-dt / tau)
+            } else {
+                1.0
+            }
+        };
+        let (k_f, k_act) = (lp(p.inversion_filter_s), lp(p.actuator_lag_s));
+        for k in 0..2 {
+            let f = finite_or(input.achieved_force_n[k], self.force_lag_n[k]);
+            self.force_lag_n[k] += k_act * (f - self.force_lag_n[k]);
+            self.force_f_n[k] += k_f * (self.force_lag_n[k] - self.force_f_n[k]);
+        }
+        self.accel_h_f[0] += k_f * (a_x - self.accel_h_f[0]);
+        self.accel_h_f[1] += k_f * (a_up - self.accel_h_f[1]);
+        let da_h = Vector3::new(
+            ax_cmd - self.accel_h_f[0],
+            0.0,
+            -(aup_cmd - self.accel_h_f[1]),
+        );
+        let df_b = r.transpose() * da_h * m;
+        let force = [self.force_f_n[0] + df_b[0], self.force_f_n[1] + df_b[2]];
+
+        // Lift sharing through pitch.
+        let s = p.schedule.at(v_hat);
+        let share = s.airframe_share;
+        let climl = p.pitch_correction_limit_rad;
+        let brake_unmet = (input.requested_force_n[0] - input.achieved_force_n[0]).min(0.0);
+        let brake_unmet = finite_or(brake_unmet, 0.0);
+        self.pitch_corr_rad += dt
+            * (-p.pitch_gain_radps * share * (force[1] - s.force_z_n) / (m * g)
+                - p.pitch_brake_gain_radps * brake_unmet / (m * g)
+                - (1.0 - share) * self.pitch_corr_rad / p.pitch_washout_s);
+        self.pitch_corr_rad = self.pitch_corr_rad.clamp(-climl, climl);
+
+        // A state driven non-finite (overflowing inputs) restarts from the measurements.
+        let state = [
+            self.v_hat_mps,
+            self.bx_hat_mps2,
+            self.h_hat_m,
+            self.vz_hat_mps,
+            self.bz_hat_mps2,
+            self.v_ref_mps,
+            self.a_ref_mps2,
+            self.h_ref_m,
+            self.vz_ref_mps,
+            self.int_v_mps2,
+            self.int_h_mps2,
+            self.pitch_corr_rad,
+            self.accel_h_f[0],
+            self.accel_h_f[1],
+            self.force_f_n[0],
+            self.force_f_n[1],
+            self.force_lag_n[0],
+            self.force_lag_n[1],
+        ];
+        if state.iter().any(|x| !x.is_finite()) || !(force[0].is_finite() && force[1].is_finite()) {
+            let v = finite_or(input.pitot_mps, 0.0);
+            let h = finite_or(input.baro_altitude_m, 0.0);
+            let f = input.achieved_force_n;
+            self.reset(v, h, self.attitude_rad, f);
+            let s0 = p.schedule.at(self.v_hat_mps);
+            return VelocityLevelOutput {
+                force_request_n: self.force_f_n,
+                pitch_cmd_rad: s0.pitch_rad + self.pitch_corr_rad,
+                preferred_tilt_rad: s0.tilt_rad,
+                preferred_speed_revps: s0.speed_revps,
+                airspeed_mps: self.v_hat_mps,
+                altitude_m: self.h_hat_m,
+                climb_mps: 0.0,
+                airspeed_ref_mps: self.v_ref_mps,
+                altitude_ref_m: self.h_ref_m,
+                climb_ref_mps: 0.0,
+                accel_cmd_mps2: [0.0; 2],
+                pitch_correction_rad: self.pitch_corr_rad,
+                phase: FlightPhase::Hover,
+            };
+        }
+        let phase = if share < HOVER_SHARE {
+            FlightPhase::Hover
+        } else if share > CRUISE_SHARE {
+            FlightPhase::Cruise
+        } else {
+            FlightPhase::Transition
+        };
+        VelocityLevelOutput {
+            force_request_n: force,
+            pitch_cmd_rad: s.pitch_rad + self.pitch_corr_rad,
+            preferred_tilt_rad: s.tilt_rad,
+            preferred_speed_revps: s.speed_revps,
+            airspeed_mps: v_hat,
+            altitude_m: self.h_hat_m,
+            climb_mps: self.vz_hat_mps,
+            airspeed_ref_mps: self.v_ref_mps,
+            altitude_ref_m: self.h_ref_m,
+            climb_ref_mps: self.vz_ref_mps,
+            accel_cmd_mps2: [ax_cmd, aup_cmd],
+            pitch_correction_rad: self.pitch_corr_rad,
+            phase,
+        }
+    }
+}

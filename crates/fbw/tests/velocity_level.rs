@@ -1,0 +1,174 @@
+//! The velocity level (METHODS §3.5) against closed forms: the observers converge on
+//! exact measurements of a known motion, the schedule interpolates linearly, the
+//! incremental inversion asks for `m Δa` more force, and arbitrary inputs give finite
+//! outputs.
+use fbw::effectiveness::MAX_ENGINES;
+use fbw::velocity_level::{
+    SchedulePoint, TransitionSchedule, VelocityLevel, VelocityLevelInput, VelocityLevelParams,
+};
+use nalgebra::Vector3;
+use proptest::prelude::*;
+
+const G: f64 = 9.806_65;
+
+fn point(v: f64, tilt: f64, pitch: f64, z: f64, share: f64) -> SchedulePoint {
+    SchedulePoint {
+        airspeed_mps: v,
+        tilt_rad: tilt,
+        pitch_rad: pitch,
+        force_z_n: z,
+        airframe_share: share,
+        speed_revps: [v; MAX_ENGINES],
+    }
+}
+
+fn params() -> VelocityLevelParams {
+    VelocityLevelParams {
+        mass_kg: 39.0,
+        gravity_mps2: G,
+        airspeed_observer_radps: 0.5,
+        pitot_min_airspeed_mps: 5.0,
+        climb_observer_radps: 1.0,
+        airspeed_ref_time_constant_s: 2.0,
+        airspeed_accel_limit_mps2: 1.0,
+        airspeed_decel_limit_mps2: 0.5,
+        airspeed_ref_lead_mps: 2.0,
+        airspeed_jerk_limit_mps3: 0.5,
+        airspeed_gains: [0.8, 0.1],
+        climb_accel_limit_mps2: 1.0,
+        climb_gains: [1.2, 0.9, 0.1],
+        inversion_filter_s: 0.1,
+        actuator_lag_s: 0.05,
+        pitch_gain_radps: 0.1,
+        pitch_brake_gain_radps: 0.5,
+        pitch_washout_s: 3.0,
+        pitch_correction_limit_rad: 0.14,
+        integrator_limit_mps2: 2.0,
+        schedule: TransitionSchedule::new(&[
+            point(0.0, 1.5, 0.0, -380.0, 0.0),
+            point(20.0, 0.5, 0.1, -40.0, 0.8),
+            point(26.0, 0.0, 0.06, 0.0, 1.0),
+        ])
+        .unwrap(),
+    }
+}
+
+fn level_input(pitot: f64, baro: f64, f_b: Vector3<f64>, force: [f64; 2]) -> VelocityLevelInput {
+    VelocityLevelInput {
+        airspeed_cmd_mps: 10.0,
+        climb_cmd_mps: 0.0,
+        pitot_mps: pitot,
+        ground_speed_mps: f64::NAN,
+        baro_altitude_m: baro,
+        specific_force_b_mps2: f_b,
+        attitude_rad: [0.0, 0.0],
+        achieved_force_n: force,
+        requested_force_n: force,
+    }
+}
+
+#[test]
+fn the_schedule_interpolates_linearly_and_clamps_at_its_ends() {
+    let s = params().schedule;
+    let m = s.at(10.0);
+    assert!((m.tilt_rad - 1.0).abs() < 1e-12 && (m.force_z_n + 210.0).abs() < 1e-12);
+    assert!((m.speed_revps[3] - 10.0).abs() < 1e-12);
+    assert_eq!(s.at(-3.0).tilt_rad, 1.5);
+    assert_eq!(s.at(40.0).tilt_rad, 0.0);
+    assert_eq!(s.at(f64::NAN).tilt_rad, 1.5);
+    assert!(TransitionSchedule::new(&[
+        point(5.0, 0.0, 0.0, 0.0, 0.0),
+        point(5.0, 0.0, 0.0, 0.0, 0.0)
+    ])
+    .is_err());
+}
+
+#[test]
+fn the_observers_converge_to_a_known_accelerating_climb() {
+    // Truth: V(t) = 6 + 0.5 t, h(t) = 50 + 0.3 t² / 2 (up), level attitude, accelerometer
+    // bias 0.05 m/s² on x and −0.04 m/s² on z (specific force = a − g + bias).
+    let dt = 0.01;
+    let mut vl = VelocityLevel::new(params(), dt).unwrap();
+    vl.reset(6.0, 50.0, [0.0, 0.0], [0.0, -382.0]);
+    let mut out = None;
+    for k in 1..=3000 {
+        let t = k as f64 * dt;
+        let f_b = Vector3::new(0.5 + 0.05, 0.0, -(0.3 + G) - 0.04);
+        let o = vl.step(&level_input(
+            6.0 + 0.5 * t,
+            50.0 + 0.15 * t * t,
+            f_b,
+            [0.0, -382.0],
+        ));
+        out = Some((t, o));
+    }
+    let (t, o) = out.unwrap();
+    assert!(
+        (o.airspeed_mps - (6.0 + 0.5 * t)).abs() < 0.01,
+        "V̂ {}",
+        o.airspeed_mps
+    );
+    assert!((o.climb_mps - 0.3 * t).abs() < 0.01, "ḣ {}", o.climb_mps);
+    assert!(
+        (o.altitude_m - (50.0 + 0.15 * t * t)).abs() < 0.01,
+        "ĥ {}",
+        o.altitude_m
+    );
+}
+
+#[test]
+fn the_inversion_asks_for_the_mass_times_the_missing_acceleration() {
+    // Engaged at rest in hover with the propellers holding the weight: a step of the
+    // climb reference is absent, so the request stays the hover force; then an airspeed
+    // command asks for forward acceleration a_cmd: X rises by m a_cmd once the filters
+    // settle, while nothing accelerates (the measured acceleration stays 0).
+    let dt = 0.01;
+    let p = params();
+    let mut vl = VelocityLevel::new(p, dt).unwrap();
+    let hover = [0.0, -p.mass_kg * G];
+    vl.reset(0.0, 50.0, [0.0, 0.0], hover);
+    let f_b = Vector3::new(0.0, 0.0, -G);
+    let mut input = level_input(0.0, 50.0, f_b, hover);
+    input.airspeed_cmd_mps = 0.0;
+    input.ground_speed_mps = 0.0;
+    let o = vl.step(&input);
+    assert!((o.force_request_n[0]).abs() < 1e-9 && (o.force_request_n[1] - hover[1]).abs() < 1e-9);
+    input.airspeed_cmd_mps = 10.0;
+    let o = vl.step(&input);
+    let expected = p.mass_kg * o.accel_cmd_mps2[0];
+    assert!(o.accel_cmd_mps2[0] > 0.0);
+    assert!(
+        (o.force_request_n[0] - expected).abs() < 1e-9 * p.mass_kg,
+        "{} vs {expected}",
+        o.force_request_n[0]
+    );
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, failure_persistence: None, ..ProptestConfig::default() })]
+
+    #[test]
+    fn any_inputs_give_finite_outputs(
+        steps in prop::collection::vec(prop::array::uniform12(prop_oneof![
+            Just(f64::NAN), Just(f64::INFINITY), Just(-1e300), Just(1e300), -1e3..1e3f64,
+        ]), 1..40),
+    ) {
+        let mut vl = VelocityLevel::new(params(), 0.01).unwrap();
+        for x in steps {
+            let o = vl.step(&VelocityLevelInput {
+                airspeed_cmd_mps: x[0],
+                climb_cmd_mps: x[1],
+                pitot_mps: x[2],
+                ground_speed_mps: x[3],
+                baro_altitude_m: x[4],
+                specific_force_b_mps2: Vector3::new(x[5], x[6], x[7]),
+                attitude_rad: [x[8], x[9]],
+                achieved_force_n: [x[10], x[11]],
+                requested_force_n: [x[11], x[10]],
+            });
+            let all = [o.force_request_n[0], o.force_request_n[1], o.pitch_cmd_rad,
+                o.preferred_tilt_rad, o.airspeed_mps, o.altitude_m, o.climb_mps];
+            prop_assert!(all.iter().all(|v| v.is_finite()), "{:?}", o);
+        }
+    }
+}
