@@ -57,6 +57,12 @@
 //! By the schedule's airframe share at `V̂`: hover below [`HOVER_SHARE`], cruise above
 //! [`CRUISE_SHARE`], transition between.
 //!
+//! # Commands outside the envelope
+//! The airspeed command is limited to the schedule's airspeed range and the climb-rate
+//! command to `climb_limits_mps`; either limit is reported in the output
+//! (`airspeed_cmd_limited`, `climb_cmd_limited`) and nothing beyond it reaches the
+//! references or the integrators.
+//!
 //! # Anti-windup and fallbacks
 //! The integrators of an axis freeze while the allocator leaves that force axis unmet by
 //! more than [`FORCE_SATURATION_FRACTION`] of the weight; the pitch correction is clamped.
@@ -214,6 +220,9 @@ pub struct VelocityLevelParams {
     pub airspeed_jerk_limit_mps3: f64,
     /// `k_V` \[1/s\] and `k_iV` \[1/s²\].
     pub airspeed_gains: [f64; 2],
+    /// Climb-rate commands accepted, lowest (descent, negative) and highest \[m/s\]:
+    /// beyond them a command is limited and the limit reported.
+    pub climb_limits_mps: [f64; 2],
     /// Vertical acceleration limit of the climb-rate reference \[m/s²\].
     pub climb_accel_limit_mps2: f64,
     /// ω \[rad/s\], ζ and `k_ih` \[1/s³\] of the altitude law.
@@ -302,6 +311,11 @@ pub struct VelocityLevelOutput {
     pub pitch_correction_rad: f64,
     /// Flight phase.
     pub phase: FlightPhase,
+    /// The airspeed command was limited to the schedule's airspeed range (the envelope
+    /// the schedule covers) this step.
+    pub airspeed_cmd_limited: bool,
+    /// The climb-rate command was limited to `climb_limits_mps` this step.
+    pub climb_cmd_limited: bool,
 }
 
 /// The velocity level (module header).
@@ -381,6 +395,14 @@ impl VelocityLevel {
         positive("airspeed_ref_lead_mps", params.airspeed_ref_lead_mps)?;
         positive("airspeed_jerk_limit_mps3", params.airspeed_jerk_limit_mps3)?;
         positive("climb_accel_limit_mps2", params.climb_accel_limit_mps2)?;
+        let [c_lo, c_hi] = params.climb_limits_mps;
+        if !(c_lo.is_finite() && c_hi.is_finite() && c_lo <= 0.0 && c_hi >= 0.0) {
+            return Err(FbwError::InvalidParameter {
+                parameter: "climb_limits_mps",
+                value: c_lo,
+                reason: "must be finite, the lowest ≤ 0 ≤ the highest",
+            });
+        }
         for g in params.airspeed_gains {
             non_negative("airspeed_gains", g)?;
         }
@@ -513,7 +535,14 @@ impl VelocityLevel {
         let v_hat = self.v_hat_mps;
 
         // References.
-        let v_cmd = finite_or(input.airspeed_cmd_mps, self.v_ref_mps).max(0.0);
+        let pts = p.schedule.points();
+        let (v_lo, v_hi) = (
+            pts[0].airspeed_mps.max(0.0),
+            pts[pts.len() - 1].airspeed_mps,
+        );
+        let v_raw = finite_or(input.airspeed_cmd_mps, self.v_ref_mps);
+        let v_cmd = v_raw.clamp(v_lo, v_hi.max(v_lo));
+        let airspeed_cmd_limited = v_cmd != v_raw;
         let a_target = ((v_cmd - self.v_ref_mps) / p.airspeed_ref_time_constant_s)
             .clamp(-p.airspeed_decel_limit_mps2, p.airspeed_accel_limit_mps2);
         let jerk = p.airspeed_jerk_limit_mps3 * dt;
@@ -522,7 +551,9 @@ impl VelocityLevel {
         self.v_ref_mps = (self.v_ref_mps + dt * self.a_ref_mps2)
             .clamp(v_hat - lead, v_hat + lead)
             .max(0.0);
-        let vz_cmd = finite_or(input.climb_cmd_mps, self.vz_ref_mps);
+        let vz_raw = finite_or(input.climb_cmd_mps, self.vz_ref_mps);
+        let vz_cmd = vz_raw.clamp(p.climb_limits_mps[0], p.climb_limits_mps[1]);
+        let climb_cmd_limited = vz_cmd != vz_raw;
         let dvz = (vz_cmd - self.vz_ref_mps).clamp(
             -p.climb_accel_limit_mps2 * dt,
             p.climb_accel_limit_mps2 * dt,
@@ -633,6 +664,8 @@ impl VelocityLevel {
                 accel_cmd_mps2: [0.0; 2],
                 pitch_correction_rad: self.pitch_corr_rad,
                 phase: FlightPhase::Hover,
+                airspeed_cmd_limited,
+                climb_cmd_limited,
             };
         }
         let phase = if share < HOVER_SHARE {
@@ -656,6 +689,8 @@ impl VelocityLevel {
             accel_cmd_mps2: [ax_cmd, aup_cmd],
             pitch_correction_rad: self.pitch_corr_rad,
             phase,
+            airspeed_cmd_limited,
+            climb_cmd_limited,
         }
     }
 }

@@ -35,6 +35,7 @@ fn params() -> VelocityLevelParams {
         airspeed_ref_lead_mps: 2.0,
         airspeed_jerk_limit_mps3: 0.5,
         airspeed_gains: [0.8, 0.1],
+        climb_limits_mps: [-3.0, 6.0],
         climb_accel_limit_mps2: 1.0,
         climb_gains: [1.2, 0.9, 0.1],
         inversion_filter_s: 0.1,
@@ -142,6 +143,29 @@ fn the_inversion_asks_for_the_mass_times_the_missing_acceleration() {
         "{} vs {expected}",
         o.force_request_n[0]
     );
+}
+
+#[test]
+fn commands_outside_the_envelope_are_limited_and_reported() {
+    let dt = 0.01;
+    let p = params();
+    let mut vl = VelocityLevel::new(p, dt).unwrap();
+    let hover = [0.0, -p.mass_kg * G];
+    vl.reset(0.0, 50.0, [0.0, 0.0], hover);
+    let mut input = level_input(0.0, 50.0, Vector3::new(0.0, 0.0, -G), hover);
+    input.ground_speed_mps = 0.0;
+    input.airspeed_cmd_mps = 40.0; // the schedule ends at 26 m/s
+    input.climb_cmd_mps = 9.0; // above the 6 m/s limit
+    let mut o = vl.step(&input);
+    assert!(o.airspeed_cmd_limited && o.climb_cmd_limited);
+    for _ in 0..2000 {
+        o = vl.step(&input);
+    }
+    assert!(o.climb_ref_mps <= 6.0 + 1e-12, "{}", o.climb_ref_mps);
+    input.airspeed_cmd_mps = 20.0;
+    input.climb_cmd_mps = -1.0;
+    let o = vl.step(&input);
+    assert!(!o.airspeed_cmd_limited && !o.climb_cmd_limited);
 }
 
 proptest! {

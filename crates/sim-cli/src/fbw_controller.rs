@@ -18,9 +18,10 @@
 //! - velocity mode: the velocity level ([`fbw::velocity_level`]) holds the
 //!   `autopilot.airspeed_mps` and `autopilot.climb_mps` channels (the initial airspeed
 //!   and 0 when not scheduled) from the pitot, barometer and accelerometers; it commands
-//!   the force request, the pitch attitude and the preferred tilt, the roll stick banks
-//!   (trim roll + stick × roll limit) and the pedals command yaw rate (turns are
-//!   coordinated above the turn-coordination speed). The schedule of `[fbw.velocity]` is
+//!   the force request, the pitch attitude and the preferred tilt and rotor speeds; the
+//!   roll stick banks (stick × roll limit, at most the bank of a coordinated turn at half
+//!   the yaw-rate limit: none below the pitot's validity speed, where turns start being
+//!   coordinated) and the pedals add yaw rate. The schedule of `[fbw.velocity]` is
 //!   trimmed when the controller is built ([`crate::transition_schedule`]).
 //!
 //! Actuators the health monitors report failed ([`PilotInput::actuator_health`]: a
@@ -150,6 +151,10 @@ impl FbwController {
             if let Some(w) = crate::transition_schedule::force_weights(aircraft) {
                 data.inner.allocation.virtual_weights[3] = w[0];
                 data.inner.allocation.virtual_weights[4] = w[1];
+            }
+            // Turns are coordinated wherever the airspeed is measured (module header).
+            if let Some(v) = aircraft.file.fbw.as_ref().and_then(|f| f.velocity.as_ref()) {
+                data.inner.attitude.turn_coordination_speed_mps = v.pitot_min_airspeed_mps.max(0.1);
             }
         }
         let bad = |e: fbw::FbwError| {
@@ -328,7 +333,16 @@ impl Controller for FbwController {
         let d = &self.data;
         let command = match (self.mode, &self.velocity_out) {
             (FbwMode::Velocity, Some(v)) => Vector3::new(
-                self.trim_attitude_rad[0] + pilot.roll * d.attitude_limit_rad[0],
+                {
+                    // The bank of a coordinated turn at half the yaw-rate limit, none
+                    // below the coordination speed (hover keeps its wings level).
+                    let v_c = d.inner.attitude.turn_coordination_speed_mps;
+                    let r = 0.5 * d.rate_limit_radps[2];
+                    let bank_max = (r * (v.airspeed_mps - v_c).max(0.0) / 9.806_65)
+                        .atan()
+                        .min(d.attitude_limit_rad[0]);
+                    (pilot.roll * d.attitude_limit_rad[0]).clamp(-bank_max, bank_max)
+                },
                 v.pitch_cmd_rad
                     .clamp(-d.attitude_limit_rad[1], d.attitude_limit_rad[1]),
                 pilot.yaw * d.rate_limit_radps[2],
@@ -457,6 +471,14 @@ impl Controller for FbwController {
                 ("pitch_cmd_deg", v.pitch_cmd_rad * r),
                 ("pitch_correction_deg", v.pitch_correction_rad * r),
                 ("preferred_tilt_deg", v.preferred_tilt_rad * r),
+                (
+                    "airspeed_cmd_limited",
+                    f64::from(u8::from(v.airspeed_cmd_limited)),
+                ),
+                (
+                    "climb_cmd_limited",
+                    f64::from(u8::from(v.climb_cmd_limited)),
+                ),
             ]);
         }
     }

@@ -21,6 +21,7 @@
 //! airspeed_ref_lead_mps = 2.0         # the reference waits for the aircraft
 //! airspeed_jerk_limit_mps3 = 0.5
 //! airspeed_gains = [0.8, 0.1]         # k_V [1/s], k_iV [1/s²]
+//! climb_limits_mps = [-3.0, 6.0]      # climb commands beyond are limited (reported)
 //! climb_accel_limit_mps2 = 1.0
 //! climb_gains = [1.2, 0.9, 0.1]       # ω [rad/s], ζ, k_ih [1/s³]
 //! inversion_filter_s = 0.1            # incremental-inversion low-pass
@@ -80,6 +81,9 @@ pub struct VelocityFile {
     /// `k_V` \[1/s\], `k_iV` \[1/s²\].
     #[serde(default = "d_airspeed_gains")]
     pub airspeed_gains: [f64; 2],
+    /// Climb-rate commands accepted, lowest and highest \[m/s\].
+    #[serde(default = "d_climb_limits")]
+    pub climb_limits_mps: [f64; 2],
     /// Climb-rate reference acceleration limit \[m/s²\].
     #[serde(default = "d_one")]
     pub climb_accel_limit_mps2: f64,
@@ -136,6 +140,9 @@ fn d_jerk() -> f64 {
 }
 fn d_airspeed_gains() -> [f64; 2] {
     [0.8, 0.1]
+}
+fn d_climb_limits() -> [f64; 2] {
+    [-3.0, 6.0]
 }
 fn d_climb_gains() -> [f64; 3] {
     [1.2, 0.9, 0.1]
@@ -286,6 +293,7 @@ pub fn velocity_params(
         airspeed_ref_lead_mps: f.airspeed_ref_lead_mps,
         airspeed_jerk_limit_mps3: f.airspeed_jerk_limit_mps3,
         airspeed_gains: f.airspeed_gains,
+        climb_limits_mps: f.climb_limits_mps,
         climb_accel_limit_mps2: f.climb_accel_limit_mps2,
         climb_gains: f.climb_gains,
         inversion_filter_s: f.inversion_filter_s,

@@ -1,6 +1,8 @@
 //! The FBW velocity mode (METHODS §3.5) flying the nonlinear 8-rotor eVTOL from hover to
-//! cruise at 25 m/s and back to hover, level, with the thesis sensor noise on
-//! (`assets/scenarios/evtol_transition.toml`), over several noise seeds.
+//! cruise at 25 m/s and back to hover with the thesis sensor noise on: level
+//! (`assets/scenarios/evtol_transition.toml`) over several noise seeds, and the
+//! transition scenario files (turns, climbs, a back-transition while climbing, a rotor
+//! failure, headwind with turbulence) with their own criteria.
 //!
 //! What is checked, against the requirements and the published design's results
 //! (METHODS §3.7: about 1 m lost going forward, about 5 m coming back, with overshoot and
@@ -14,10 +16,15 @@ use sim_cli::scenario_file::Scenario;
 use sim_cli::sil_run::{run, RunOptions, RunOutcome};
 use std::path::{Path, PathBuf};
 
+fn scenario_file(name: &str) -> Scenario {
+    let path: PathBuf = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../assets/scenarios")
+        .join(name);
+    Scenario::load(&path).unwrap()
+}
+
 fn scenario(seed: u64) -> Scenario {
-    let path: PathBuf =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenarios/evtol_transition.toml");
-    Scenario::load(&path).unwrap().with_seeds(seed, seed)
+    scenario_file("evtol_transition.toml").with_seeds(seed, seed)
 }
 
 fn fly(s: &Scenario) -> RunOutcome {
@@ -83,5 +90,66 @@ fn hover_to_cruise_to_hover_holds_altitude_without_airspeed_overshoot() {
         // Final hover: the climb rate settles.
         let climb = window(&o, "climb_rate_mps", 95.0, 100.0);
         assert!(climb.iter().all(|c| c.abs() < 0.5), "seed {seed}");
+    }
+}
+
+fn report(o: &RunOutcome) {
+    for c in &o.criteria {
+        eprintln!(
+            "  {:<32} {:<24} worst {:>9.3} at {:>6.2} s  {}",
+            c.signal,
+            c.bounds,
+            c.worst_value,
+            c.worst_time_s,
+            if c.passed { "PASS" } else { "FAIL" }
+        );
+    }
+}
+
+#[test]
+fn the_transition_scenarios_meet_their_criteria() {
+    // Each file flown with its own seed; all of its criteria must pass.
+    for name in [
+        "evtol_transition_turn15.toml",
+        "evtol_transition_climb2.toml",
+        "evtol_transition_climb4.toml",
+        "evtol_transition_climb6.toml",
+        "evtol_back_transition_climb4.toml",
+        "evtol_transition_rotor_failure.toml",
+    ] {
+        let o = fly(&scenario_file(name));
+        eprintln!("{name}: {}", if o.passed() { "PASS" } else { "FAIL" });
+        report(&o);
+        assert!(o.divergence.is_none(), "{name}: {:?}", o.divergence);
+        assert!(o.passed(), "{name} failed its criteria");
+    }
+}
+
+#[test]
+fn the_harder_transitions_complete_under_control() {
+    // These do not meet every criterion of their files (README, "Transitions"): the 30°
+    // turn leaves 0.5 m by a few tenths in the back-transition, the headwind with
+    // moderate turbulence leaves the 2 m band. Checked here: they complete with the
+    // attitude under control and the altitude within wider bounds.
+    for (name, altitude_bound_m) in [
+        ("evtol_transition_turn30.toml", 1.0),
+        ("evtol_transition_headwind_turbulence.toml", 5.0),
+    ] {
+        let o = fly(&scenario_file(name));
+        eprintln!("{name}: {}", if o.passed() { "PASS" } else { "FAIL" });
+        report(&o);
+        assert!(o.divergence.is_none(), "{name}: {:?}", o.divergence);
+        let h = window(&o, "altitude_m", 0.0, 100.0);
+        let dev = max_abs_dev(&h, h[0]);
+        assert!(dev < altitude_bound_m, "{name}: altitude deviation {dev}");
+        let roll = window(&o, "roll_deg", 0.0, 100.0);
+        let pitch = window(&o, "pitch_deg", 0.0, 100.0);
+        assert!(roll.iter().all(|r| r.abs() < 40.0), "{name}: roll");
+        assert!(pitch.iter().all(|p| p.abs() < 25.0), "{name}: pitch");
+        let tilt_end = window(&o, "tilt_deg_1", 95.0, 100.0);
+        assert!(
+            tilt_end.iter().all(|d| *d > 80.0),
+            "{name}: not back in hover"
+        );
     }
 }
