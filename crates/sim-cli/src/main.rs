@@ -61,6 +61,9 @@ enum Command {
     /// A Monte Carlo robustness campaign of one scenario: aircraft parameters (±10 %),
     /// sensor and turbulence seeds and rotor failures sampled per run; a CSV/JSON table.
     Campaign(sim_cli::campaign_cli::CampaignArgs),
+    /// Design the FBW velocity level of an aircraft: LQR gains, Kalman observers, disk
+    /// margins; --write puts them into its [fbw.velocity] section.
+    Design(sim_cli::design_cli::DesignArgs),
 }
 
 fn aircraft(files: Vec<PathBuf>) -> Result<bool, sim_cli::Error> {
@@ -131,6 +134,7 @@ fn main() -> ExitCode {
         Some(Command::Robustness(args)) => sim_cli::robustness_cli::run_robustness(args),
         Some(Command::Stitch(cmd)) => sim_cli::stitch_cli::run(cmd),
         Some(Command::Campaign(args)) => sim_cli::campaign_cli::campaign_command(args),
+        Some(Command::Design(args)) => sim_cli::design_cli::run_design(args),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,
