@@ -125,6 +125,13 @@ pub enum TableError {
         /// Index of the offending value.
         index: usize,
     },
+    /// Two neighbouring axis values are further apart than the largest f64.
+    AxisSpacing {
+        /// Axis index.
+        axis: usize,
+        /// Index of the upper value.
+        index: usize,
+    },
     /// A name is not UTF-8.
     BadName {
         /// Byte offset of the name record.
@@ -159,6 +166,11 @@ impl fmt::Display for TableError {
             Self::AxisNotIncreasing { axis, index } => {
                 write!(f, "axis {axis}: value {index} is not above the one before")
             }
+            Self::AxisSpacing { axis, index } => write!(
+                f,
+                "axis {axis}: values {} and {index} are further apart than the largest f64",
+                index - 1
+            ),
             Self::BadName { offset } => write!(f, "name at byte {offset} is not UTF-8"),
             Self::Checksum { stored, computed } => write!(
                 f,
@@ -462,8 +474,16 @@ impl<'a> Table<'a> {
             let k = counts[a];
             for i in 0..k {
                 let v = finite("axis value", o + 8 * i)?;
-                if i > 0 && v <= f64_at(bytes, o + 8 * (i - 1)) {
-                    return Err(TableError::AxisNotIncreasing { axis: a, index: i });
+                if i > 0 {
+                    let before = f64_at(bytes, o + 8 * (i - 1));
+                    if v <= before {
+                        return Err(TableError::AxisNotIncreasing { axis: a, index: i });
+                    }
+                    // The cell width divides in `Axis::locate`: an overflowing one (values
+                    // of both signs near f64::MAX) would put the cell's top at weight 0.
+                    if !(v - before).is_finite() {
+                        return Err(TableError::AxisSpacing { axis: a, index: i });
+                    }
                 }
             }
             axes[a] = Some(Axis {

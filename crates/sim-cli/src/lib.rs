@@ -11,47 +11,76 @@
 //! the outcome, [`run_cli`] is `tiltsim run`. Monte Carlo robustness campaigns (sampled
 //! aircraft parameters, seeds and rotor failures, one table of outcomes) are [`campaign`],
 //! on the command line [`campaign_cli`] (`tiltsim campaign`).
+//!
+//! Cargo feature `full` (default): everything above. Without it (`default-features =
+//! false`) the library is the file readers and checkers only — aircraft, vehicle,
+//! scenario, sensor and check-case files, stitched-model tables, the FBW data and
+//! controller they configure — without the runs, trims, linear models, logs, figures,
+//! campaigns and the `tiltsim` command, and without their dependencies (faer, plotters,
+//! mcap, rayon, clap, indicatif, serde_json, anyhow): the fuzz targets of `fuzz/` link
+//! only that.
 #![deny(missing_docs)]
 
 pub mod aircraft_file;
 pub mod aircraft_report;
+#[cfg(feature = "full")]
 pub mod campaign;
+#[cfg(feature = "full")]
 pub mod campaign_cli;
 pub mod checkcase;
+#[cfg(feature = "full")]
 pub mod checkcase_report;
 pub mod command_schedule;
 pub mod config_file;
 pub mod controller;
 pub mod criteria;
+#[cfg(feature = "full")]
 pub mod envelope;
 pub mod error;
 pub mod fbw_config;
 pub mod fbw_controller;
+#[cfg(feature = "full")]
 pub mod fbw_robustness;
+#[cfg(feature = "full")]
 pub mod linear_model;
+#[cfg(feature = "full")]
 pub mod log_mcap;
+#[cfg(feature = "full")]
 pub mod loop_margins;
+#[cfg(feature = "full")]
 pub mod margins_cli;
 pub mod output;
+#[cfg(feature = "full")]
 pub mod plot;
+#[cfg(feature = "full")]
 pub mod read_mcap;
 pub mod reference;
+#[cfg(feature = "full")]
 pub mod robustness_cli;
+#[cfg(feature = "full")]
 pub mod run_cli;
+#[cfg(feature = "full")]
 pub mod run_report;
 pub mod run_signals;
 pub mod scenario_file;
 pub mod sensors;
+#[cfg(feature = "full")]
 pub mod sil_run;
+#[cfg(feature = "full")]
 pub mod stitch_build;
+#[cfg(feature = "full")]
 pub mod stitch_cli;
 pub mod stitch_file;
 pub mod stitch_kinematics;
+pub mod stitch_states;
 pub mod stitch_synth;
 pub mod trajectory;
+#[cfg(feature = "full")]
 pub mod trim_cli;
+#[cfg(feature = "full")]
 pub mod trim_grid;
 pub mod trim_presets;
+#[cfg(feature = "full")]
 pub mod trim_report;
 pub mod units;
 pub mod vehicle_file;

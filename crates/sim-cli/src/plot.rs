@@ -48,21 +48,8 @@ pub const PITCH_COLUMN: &str = "pitch_deg";
 /// Yaw (heading) angle [deg] (aircraft runs).
 pub const YAW_COLUMN: &str = "yaw_deg";
 
-/// The tilt angle of rotor `i` (numbered from 1) [deg] (aircraft runs): `tilt_deg_<i>`.
-pub fn tilt_column(i: usize) -> String {
-    format!("tilt_deg_{i}")
-}
-
-/// The speed of rotor `i` (numbered from 1) [rev/s] (aircraft runs): `rotor_speed_revps_<i>`.
-pub fn rotor_speed_column(i: usize) -> String {
-    format!("rotor_speed_revps_{i}")
-}
-
-/// The deflection of control surface `i` (numbered from 1) [deg] (aircraft runs):
-/// `surface_deg_<i>`.
-pub fn surface_column(i: usize) -> String {
-    format!("surface_deg_{i}")
-}
+// The per-rotor and per-surface column names (aircraft runs) are the run signals'.
+pub use crate::run_signals::{rotor_speed_column, surface_column, tilt_column};
 
 /// The check-case columns [`plot_checkcase`] draws: altitude, vertical velocity and the
 /// Euler angles (the NESC names, US customary units).

@@ -18,12 +18,27 @@
 //! | `thrust_n_<i>` | rotor i's thrust along its axis |
 //! | `surface_deg_<j>`, `surface_cmd_deg_<j>` | surface j and its command |
 use crate::aircraft_file::Aircraft;
-use crate::plot::{rotor_speed_column, surface_column, tilt_column};
 use fdm_core::earth::{Geodetic, MEAN_RADIUS_M};
 use fdm_core::tiltrotor::{AircraftState, Commands, Outputs};
 use fdm_core::Vector3;
 
 const DEG: f64 = std::f64::consts::PI / 180.0;
+
+/// The tilt angle of rotor `i` (numbered from 1) [deg] (aircraft runs): `tilt_deg_<i>`.
+pub fn tilt_column(i: usize) -> String {
+    format!("tilt_deg_{i}")
+}
+
+/// The speed of rotor `i` (numbered from 1) [rev/s] (aircraft runs): `rotor_speed_revps_<i>`.
+pub fn rotor_speed_column(i: usize) -> String {
+    format!("rotor_speed_revps_{i}")
+}
+
+/// The deflection of control surface `i` (numbered from 1) [deg] (aircraft runs):
+/// `surface_deg_<i>`.
+pub fn surface_column(i: usize) -> String {
+    format!("surface_deg_{i}")
+}
 
 /// Position from the start point `(lat₀, lon₀)` \[rad\]: north and east on a sphere of the
 /// mean radius (`(φ − φ₀) R`, `(λ − λ₀) R cos φ₀`), down below the datum \[m\].

@@ -1447,7 +1447,7 @@ fn stitched_table(
                 crate::stitch_file::load(&tp).map_err(|e| cfg("plant.table", e.to_string()))?;
             let table = fdm_core::stitch_table::Table::parse(&bytes)
                 .map_err(|e| cfg("plant.table", e.to_string()))?;
-            let map = crate::stitch_build::state_map(aircraft);
+            let map = crate::stitch_states::state_map(aircraft);
             let names =
                 |v: &[(String, String)]| v.iter().map(|(n, _)| n.clone()).collect::<Vec<_>>();
             crate::stitch_file::check_names(

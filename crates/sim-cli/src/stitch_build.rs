@@ -22,14 +22,14 @@
 //! trim is an error.
 use crate::aircraft_file::Aircraft;
 use crate::error::{Error, Result};
-use crate::stitch_file::{AxisData, TableData, RIGID_NAMES};
+use crate::stitch_file::{AxisData, TableData};
 use crate::stitch_kinematics::kinematic_jacobian;
+pub use crate::stitch_states::{state_map, StateMap};
 use crate::trim_grid::{level_lines, trim_grid};
 use crate::trim_presets::{environment_at, DEFAULT_MAX_PITCH_RAD};
 use crate::trim_report::TrimOutcome;
 use fdm_core::linearize::{input_of, linearize, Frame, Linearization};
 use fdm_core::stitch_table::AxisKind;
-use fdm_core::tiltrotor::MAX_ROTORS;
 use rayon::prelude::*;
 
 const DEG: f64 = std::f64::consts::PI / 180.0;
@@ -67,49 +67,6 @@ pub struct BuildReport {
     pub converged: usize,
     /// Points holding a neighbour's model.
     pub clipped: Vec<ClippedPoint>,
-}
-
-/// Index maps from the table's states and inputs into the linear model's.
-pub struct StateMap {
-    /// Linear-state index of each table state.
-    pub states: Vec<usize>,
-    /// Linear-input index of each table input.
-    pub inputs: Vec<usize>,
-    /// Table state names and units.
-    pub state_names: Vec<(String, String)>,
-    /// Table input names and units.
-    pub input_names: Vec<(String, String)>,
-}
-
-/// The table's states and inputs for aircraft `a` (module header).
-pub fn state_map(a: &Aircraft) -> StateMap {
-    let n_r = a.model.rotors_used();
-    let n_s = a.model.surface_count();
-    let mut states: Vec<usize> = (0..9).collect();
-    let mut state_names: Vec<(String, String)> = RIGID_NAMES
-        .iter()
-        .map(|(n, u)| (n.to_string(), u.to_string()))
-        .collect();
-    let mut inputs = Vec::new();
-    let mut input_names = Vec::new();
-    for i in 0..n_r {
-        states.push(12 + i);
-        state_names.push((format!("rotor_speed[{i}]"), "rev/s".into()));
-        inputs.push(i);
-        input_names.push((format!("rotor_speed_cmd[{i}]"), "rev/s".into()));
-    }
-    for j in 0..n_s {
-        states.push(12 + 2 * MAX_ROTORS + j);
-        state_names.push((format!("surface[{j}]"), "rad".into()));
-        inputs.push(2 * MAX_ROTORS + j);
-        input_names.push((format!("surface_cmd[{j}]"), "rad".into()));
-    }
-    StateMap {
-        states,
-        inputs,
-        state_names,
-        input_names,
-    }
 }
 
 /// Fills a table record from a trim and its linearization (module header).

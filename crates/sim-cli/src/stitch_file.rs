@@ -4,7 +4,7 @@
 //! [`TableData`] is the owned, in-memory form a builder fills; [`TableData::to_bytes`]
 //! serializes it (header, names, records, checksum) and [`TableData::write`] writes it
 //! atomically. [`load`] reads a file with one read and validates it with the no_std
-//! reader, turning its errors into [`Error::Data`] naming the file; [`check_names`]
+//! reader ([`parse`]), turning its errors into [`Error::Data`] naming the file; [`check_names`]
 //! compares a table's states and inputs with the ones a model expects.
 use crate::error::{Error, Result};
 use crate::output::write_atomic;
@@ -185,12 +185,18 @@ fn data_error(path: &Path, reason: impl Into<String>) -> Error {
     }
 }
 
-/// Reads the table file at `path` with one read and validates it; the bytes are returned
-/// for [`Table::parse`] to borrow (it cannot fail on them again).
+/// Reads the table file at `path` with one read and validates it ([`parse`]); the bytes
+/// are returned for [`Table::parse`] to borrow (it cannot fail on them again).
 pub fn load(path: &Path) -> Result<Vec<u8>> {
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-    Table::parse(&bytes).map_err(|e| data_error(path, e.to_string()))?;
+    parse(path, &bytes)?;
     Ok(bytes)
+}
+
+/// Validates table bytes that came from `path` with the no_std reader; its error becomes
+/// an [`Error::Data`] naming the file.
+pub fn parse<'a>(path: &Path, bytes: &'a [u8]) -> Result<Table<'a>> {
+    Table::parse(bytes).map_err(|e| data_error(path, e.to_string()))
 }
 
 /// Checks that `table` has exactly the `states` and `inputs` (names) expected, in order,

@@ -6,7 +6,7 @@
 //! doublet time histories (RMSE of METHODS §4.5).
 use fdm_core::integrator::rk4_step;
 use fdm_core::linearize::{linearize, Frame};
-use fdm_core::stitch_table::{checksum, AxisKind, Table, TableError};
+use fdm_core::stitch_table::{checksum, AxisKind, Table, TableError, AXIS_VALUES_OFFSET};
 use fdm_core::stitched::{corners, workspace_len, StitchedPlant};
 use fdm_core::tiltrotor::{AircraftState, StateVector};
 use fdm_core::Vector3;
@@ -102,6 +102,18 @@ fn table_loading_rejects_bad_input_with_what_and_where() {
         }
     );
 
+    // Axis values of both signs near f64::MAX: increasing and finite, but their spacing
+    // is not (interpolation would divide by it), so they are refused.
+    let mut wide = good.clone();
+    let (o0, o1) = (AXIS_VALUES_OFFSET + 19 * 8, AXIS_VALUES_OFFSET + 20 * 8);
+    wide[o0..o0 + 8].copy_from_slice(&(-1e308f64).to_le_bytes());
+    wide[o1..o1 + 8].copy_from_slice(&1e308f64.to_le_bytes());
+    reseal(&mut wide);
+    assert_eq!(
+        Table::parse(&wide).unwrap_err(),
+        TableError::AxisSpacing { axis: 1, index: 1 }
+    );
+
     // Through the host loader the message names the file.
     let dir = std::env::temp_dir().join(format!("tiltsim-stitch-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -126,6 +138,133 @@ fn table_loading_rejects_bad_input_with_what_and_where() {
     let axes = vec!["airspeed_mps".to_string()];
     assert!(check_names(&ok_path, &t, &states[..12], &inputs, Some(&axes)).is_err());
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The fuzz target's seed tables (fuzz/corpus/stitch_table), laid out by
+/// fuzz/make_stitch_corpus.py from docs/stitch-table-format.md alone: the reader accepts
+/// the valid ones with the sizes, names, header reals and entries the script wrote
+/// (entry `k` of point `p` is `sin(0.37 k + 1.3 p) (1 + 0.1 p)`), and refuses each damaged
+/// one for the reason it was damaged for.
+#[test]
+fn fuzz_seed_tables_written_from_the_format_document_load_as_laid_out() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fuzz/corpus/stitch_table");
+    let read = |name: &str| std::fs::read(dir.join(name)).expect("seed file");
+    let entry =
+        |p: usize, k: usize| (0.37 * k as f64 + 1.3 * p as f64).sin() * (1.0 + 0.1 * p as f64);
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-15;
+
+    // File, (n_x, n_u, n_y), axis names, grid points.
+    type Seed = (
+        &'static str,
+        (usize, usize, usize),
+        &'static [&'static str],
+        usize,
+    );
+    let valid: [Seed; 3] = [
+        ("valid_airspeed.tss", (11, 2, 0), &["airspeed_mps"], 2),
+        (
+            "valid_3axes_outputs.tss",
+            (9, 1, 1),
+            &["altitude_m", "tilt_deg", "airspeed_mps"],
+            4,
+        ),
+        (
+            "valid_4axes_single_point.tss",
+            (9, 0, 0),
+            &["altitude_m", "tilt_deg", "flap_deg", "airspeed_mps"],
+            1,
+        ),
+    ];
+    for (file, (n_x, n_u, n_y), axes, points) in valid {
+        let bytes = read(file);
+        let t = Table::parse(&bytes).unwrap_or_else(|e| panic!("{file}: {e}"));
+        assert_eq!(
+            (t.n_x(), t.n_u(), t.n_y(), t.n_points()),
+            (n_x, n_u, n_y, points),
+            "{file}"
+        );
+        let names: Vec<&str> = (0..t.n_axes())
+            .filter_map(|a| t.axis(a).map(|x| x.name))
+            .collect();
+        assert_eq!(names, axes, "{file}");
+        assert_eq!(t.state_name(7), ("theta", "rad"), "{file}");
+        assert_eq!(t.mass_kg, 1200.0);
+        assert_eq!(t.inertia_kgm2, [900.0, 1100.0, 1800.0, 0.0, -40.0, 0.0]);
+        assert_eq!(t.gravity_mps2, 9.80665);
+        let n_z = n_x + n_u;
+        for p in 0..points {
+            for k in 0..n_z {
+                assert!(close(t.trim(p, k), entry(p, k)), "{file}: trim({p}, {k})");
+            }
+            for j in 0..n_z {
+                for i in 0..n_x {
+                    assert!(close(t.ab(p, i, j), entry(p, n_z + j * n_x + i)), "{file}");
+                }
+                for i in 0..n_y {
+                    let k = n_z * (1 + n_x) + j * n_y + i;
+                    assert!(
+                        close(t.cd(p, i, j), entry(p, k)),
+                        "{file}: cd({p}, {i}, {j})"
+                    );
+                }
+            }
+        }
+    }
+    assert_eq!(
+        Table::parse(&read("valid_airspeed.tss"))
+            .map(|t| t.state_name(9))
+            .ok(),
+        Some(("rotor_speed[0]", "rev/s"))
+    );
+
+    let err = |file: &str| Table::parse(&read(file)).err();
+    assert!(matches!(
+        err("truncated.tss"),
+        Some(TableError::Truncated { .. })
+    ));
+    assert!(matches!(
+        err("trailing_bytes.tss"),
+        Some(TableError::TrailingBytes { .. })
+    ));
+    assert_eq!(err("bad_magic.tss"), Some(TableError::BadMagic));
+    assert_eq!(
+        err("bad_version.tss"),
+        Some(TableError::UnsupportedVersion(2))
+    );
+    assert!(matches!(
+        err("bad_checksum.tss"),
+        Some(TableError::Checksum { .. })
+    ));
+    assert!(matches!(
+        err("nan_entry.tss"),
+        Some(TableError::NotFinite {
+            what: "table entry",
+            ..
+        })
+    ));
+    assert_eq!(
+        err("axis_not_increasing.tss"),
+        Some(TableError::AxisNotIncreasing { axis: 0, index: 1 })
+    );
+    assert!(matches!(
+        err("name_not_utf8.tss"),
+        Some(TableError::BadName { .. })
+    ));
+    assert_eq!(
+        err("unused_axis_count.tss"),
+        Some(TableError::BadHeader {
+            field: "unused_axis",
+            value: 3
+        })
+    );
+    assert_eq!(
+        err("axis_spacing_overflow.tss"),
+        Some(TableError::AxisSpacing { axis: 0, index: 1 })
+    );
+    assert!(matches!(
+        err("zero_mass.tss"),
+        Some(TableError::BadHeader { field: "mass", .. })
+    ));
 }
 
 #[test]
