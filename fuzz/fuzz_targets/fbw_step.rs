@@ -25,6 +25,7 @@ struct Step {
     alpha_rad: f64,
     force_request_n: [f64; 2],
     preferred_tilt_rad: [f64; MAX_ENGINES],
+    preferred_speed_revps: [f64; MAX_ENGINES],
     failed: [bool; ACTUATORS],
     excitation_nm: [f64; 3],
 }
@@ -74,6 +75,7 @@ fuzz_target!(|case: Case| {
             alpha_rad: s.alpha_rad,
             force_request_n: s.force_request_n,
             preferred_tilt_rad: s.preferred_tilt_rad,
+            preferred_speed_revps: s.preferred_speed_revps,
             failed: s.failed,
             excitation_nm: s.excitation_nm,
         };

@@ -241,34 +241,43 @@ pub fn velocity_params(
             ));
         }
         let req = TrimRequest::level(v, TiltSetting::Given(tilt * DEG), 0.0);
-        let o = crate::trim_report::trim(aircraft, &req)?;
-        if !o.converged() {
+        let problem = crate::trim_presets::build(aircraft, &req)?;
+        let result = problem.problem.solve(&aircraft.model, &problem.env);
+        if result.status != fdm_core::trim::Status::Converged {
             return Err(Error::config(
                 path,
                 key(&format!("schedule_tilt_deg[{k}]")),
                 format!(
-                    "level flight at {v} m/s with tilt {tilt}° does not trim: {}",
-                    crate::trim_report::failure_reason(&o)
+                    "level flight at {v} m/s with tilt {tilt}° does not trim ({:?}, residual {:.2e}; `tiltsim trim --preset level --speed {v} --tilt-deg {tilt}` shows why)",
+                    result.status, result.residual_norm
                 ),
             ));
         }
-        let u = actuator_vector(&o.result.commands);
+        let (_, outputs) = aircraft.model.derivative(
+            &problem.env,
+            &result.state.to_vector(),
+            &result.commands,
+            &problem.problem.faults,
+            &Vector3::zeros(),
+        );
+        let o = (result, outputs);
+        let u = actuator_vector(&o.0.commands);
         probe.reset(&u, &Vector3::zeros(), [0.0, 0.0], v);
         let forces = probe.virtual_controls(&u);
-        let lift = o.outputs.airframe_load_factor + o.outputs.propeller_load_factor;
+        let lift = o.1.airframe_load_factor + o.1.propeller_load_factor;
         let share = if lift.abs() > 1e-9 {
-            (o.outputs.airframe_load_factor / lift).clamp(0.0, 1.0)
+            (o.1.airframe_load_factor / lift).clamp(0.0, 1.0)
         } else {
             0.0
         };
         let mut speed_revps = [0.0; MAX_ENGINES];
         for (i, sp) in speed_revps.iter_mut().enumerate().take(MAX_ROTORS) {
-            *sp = o.result.commands.rotor_speed_revps[i];
+            *sp = o.0.commands.rotor_speed_revps[i];
         }
         points.push(SchedulePoint {
             airspeed_mps: v,
             tilt_rad: tilt * DEG,
-            pitch_rad: o.result.state.body.q_eb.to_euler().pitch_rad,
+            pitch_rad: o.0.state.body.q_eb.to_euler().pitch_rad,
             force_z_n: forces[4],
             airframe_share: share,
             speed_revps,
