@@ -80,6 +80,13 @@ pub trait Controller {
     fn internals(&self, out: &mut Vec<(&'static str, f64)>) {
         let _ = out;
     }
+
+    /// Moves the controller's events since the last call (time \[s\], text: e.g. a
+    /// solver failure and the fallback taken) into `out`; the runner logs them as
+    /// warnings on `/events` and in the run's events.
+    fn take_events(&mut self, out: &mut Vec<(f64, String)>) {
+        let _ = out;
+    }
 }
 
 /// Passes the pilot's direct actuator commands through unchanged.

@@ -64,6 +64,11 @@ pub fn controller_for(s: &Scenario) -> Result<Box<dyn Controller + Send>> {
             s.controller_mode,
             s.plant_step_s * s.controller_steps as f64,
         )?)),
+        "mpc" => Ok(Box::new(crate::mpc_controller::MpcController::new(
+            &s.aircraft,
+            s.mpc.clone(),
+            s.plant_step_s * s.controller_steps as f64,
+        )?)),
         other => Err(Error::config(
             &s.path,
             "controller.kind",

@@ -15,8 +15,10 @@
 //! [plant]            # step_s = 0.001, integrator = "rk4" | "euler",
 //!                    # model = "nonlinear" | "stitched" with table = "t.tss"
 //!                    # (tiltsim stitch build; checked against the aircraft)
-//! [controller]       # kind = "open_loop" or "fbw", rate_hz = 100, delay = false,
-//!                    # mode = "attitude" or "rate" (fbw: crate::fbw_controller)
+//! [controller]       # kind = "open_loop", "fbw" or "mpc", rate_hz = 100, delay = false,
+//!                    # mode = "attitude" or "rate" (fbw: crate::fbw_controller);
+//!                    # mpc: models = 4, horizon = 5, cruise_speed_mps = 68.0
+//!                    # (crate::mpc_controller; trims at initial.altitude_m)
 //! [logging]          # rate_hz = 100, forces = true, frames = true
 //! [wind]             # steady_ned_mps; [wind.shear] w20_ned_mps, category_c;
 //!                    # [[wind.gust]] start_s, amplitude_ned_mps, length_m | rise_time_s,
@@ -251,6 +253,12 @@ pub struct ControllerFile {
     pub delay: bool,
     /// FBW only: `attitude` (default) or `rate`.
     pub mode: Option<String>,
+    /// MPC only: number of LPV models (default 4).
+    pub models: Option<usize>,
+    /// MPC only: horizon in controller steps (default 5).
+    pub horizon: Option<usize>,
+    /// MPC only: cruise speed at the end of the corridor \[m/s\] (default 68).
+    pub cruise_speed_mps: Option<f64>,
 }
 
 impl Default for ControllerFile {
@@ -260,6 +268,9 @@ impl Default for ControllerFile {
             rate_hz: 100.0,
             delay: false,
             mode: None,
+            models: None,
+            horizon: None,
+            cruise_speed_mps: None,
         }
     }
 }
@@ -564,6 +575,8 @@ pub struct Scenario {
     pub controller_steps: u64,
     /// One-tick computation delay.
     pub controller_delay: bool,
+    /// The MPC settings (`kind = "mpc"`).
+    pub mpc: crate::mpc_controller::MpcSettings,
     /// Plant steps per logged sample.
     pub log_steps: u64,
     /// Log `/forces`.
@@ -751,6 +764,13 @@ fn build(
         }
         ("fbw", None | Some("attitude")) => fbw::inner_loop::InnerMode::Attitude,
         ("fbw", Some("rate")) => fbw::inner_loop::InnerMode::Rate,
+        ("mpc", None) => fbw::inner_loop::InnerMode::Attitude,
+        ("mpc", Some(_)) => {
+            return Err(cfg(
+                "controller.mode",
+                "only the fbw controller has modes".into(),
+            ));
+        }
         ("fbw", Some(other)) => {
             return Err(cfg(
                 "controller.mode",
@@ -760,7 +780,7 @@ fn build(
         (other, _) => {
             return Err(cfg(
                 "controller.kind",
-                format!("unknown controller {other:?}: expected \"open_loop\" or \"fbw\""),
+                format!("unknown controller {other:?}: expected \"open_loop\", \"fbw\" or \"mpc\""),
             ));
         }
     };
@@ -772,6 +792,41 @@ fn build(
             h * controller_steps as f64,
         )?;
     }
+    let mut mpc = crate::mpc_controller::MpcSettings::default();
+    for (key, given) in [
+        ("controller.models", f.controller.models.is_some()),
+        ("controller.horizon", f.controller.horizon.is_some()),
+        (
+            "controller.cruise_speed_mps",
+            f.controller.cruise_speed_mps.is_some(),
+        ),
+    ] {
+        if given && f.controller.kind != "mpc" {
+            return Err(cfg(key, "only the mpc controller has this setting".into()));
+        }
+    }
+    if let Some(n) = f.controller.models {
+        if !(2..=91).contains(&n) {
+            return Err(cfg(
+                "controller.models",
+                format!("must be 2 to 91 models, got {n}"),
+            ));
+        }
+        mpc.models = n;
+    }
+    if let Some(n) = f.controller.horizon {
+        if !(1..=100).contains(&n) {
+            return Err(cfg(
+                "controller.horizon",
+                format!("must be 1 to 100 steps, got {n}"),
+            ));
+        }
+        mpc.horizon = n;
+    }
+    if let Some(v) = f.controller.cruise_speed_mps {
+        mpc.cruise_speed_mps = positive(path, "controller.cruise_speed_mps", v)?;
+    }
+    mpc.altitude_m = f.initial.altitude_m;
     let log_steps = whole_steps(path, "logging.rate_hz", f.logging.rate_hz, h)?;
 
     // Sensors (their keys are reported under `sensors.`).
@@ -924,6 +979,7 @@ fn build(
         controller_mode,
         controller_steps,
         controller_delay: f.controller.delay,
+        mpc,
         log_steps,
         log_forces: f.logging.forces,
         log_frames: f.logging.frames,

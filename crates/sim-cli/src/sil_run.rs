@@ -673,6 +673,7 @@ pub fn run(
     pilot_input(s, &commands0, 0.0, &mut pilot);
     let mut events: Vec<RunEvent> = Vec::new();
     let mut internals = Vec::new();
+    let mut controller_events: Vec<(f64, String)> = Vec::new();
     let mut next_failure = 0;
     let mut divergence = None;
     let mut evaluations = 0u64;
@@ -738,6 +739,17 @@ pub fn run(
             pilot_input(s, &commands0, t, &mut pilot);
             pilot.actuator_health = faults;
             let cmd = controller.step(t, sensors.latest(), &pilot);
+            controller.take_events(&mut controller_events);
+            for (te, text) in controller_events.drain(..) {
+                if let Some(l) = logger.as_mut() {
+                    l.log.log_event(te, EventKind::Warning, &text)?;
+                }
+                events.push(RunEvent {
+                    time_s: te,
+                    kind: "warning",
+                    text,
+                });
+            }
             let next = if s.controller_delay {
                 std::mem::replace(&mut pending, cmd)
             } else {
