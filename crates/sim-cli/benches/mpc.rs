@@ -4,7 +4,8 @@
 //! Flies `assets/scenarios/uam_mpc_transition_4models.toml` and `_10models.toml` (or the
 //! scenario files given as arguments) closed loop on the nonlinear plant, without a log,
 //! and prints per step: the median, 99th percentile and maximum of the wall time of
-//! condensing plus solving, and of clarabel's own solve time. Targets (issue 9): p99 below
+//! condensing plus solving, and of the QP solve alone (clarabel's own `solve_time`
+//! is not used: it accumulates over the solves of a reused solver). Targets (issue 9): p99 below
 //! the 1 ms control step, median below 0.2 ms on one core. The machine is shared:
 //! quote medians, and expect the tail to carry the other jobs' noise.
 use sim_cli::mpc_controller::MpcController;
@@ -89,10 +90,17 @@ fn main() {
             step.last().copied().unwrap_or(f64::NAN) * us
         );
         println!(
-            "  clarabel solve per step:   median {:.1} µs, p99 {:.1} µs, max {:.1} µs",
+            "  QP solve alone per step:   median {:.1} µs, p99 {:.1} µs, max {:.1} µs",
             percentile(&solve, 0.5) * us,
             percentile(&solve, 0.99) * us,
             solve.last().copied().unwrap_or(f64::NAN) * us
+        );
+        let mut it: Vec<u32> = st.iterations.clone();
+        it.sort_unstable();
+        println!(
+            "  interior-point iterations: median {}, max {}",
+            it.get(it.len() / 2).copied().unwrap_or(0),
+            it.last().copied().unwrap_or(0)
         );
     }
 }

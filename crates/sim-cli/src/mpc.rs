@@ -194,8 +194,6 @@ pub struct QpSolution {
     pub u: Vec<f64>,
     /// Interior-point iterations.
     pub iterations: u32,
-    /// clarabel's own solve time \[s\].
-    pub solve_time_s: f64,
 }
 
 impl QpSolution {
@@ -209,13 +207,17 @@ impl QpSolution {
 }
 
 /// The settings of every MPC solve: no presolve and no zero dropping (so the data can be
-/// updated in place), quiet, at most `max_iter` iterations.
-pub fn solver_settings(max_iter: u32) -> DefaultSettings<f64> {
+/// updated in place), quiet, at most `max_iter` iterations, the duality gap (absolute
+/// and relative) and feasibility tolerances `tol` (clarabel's default is 1e-8).
+pub fn solver_settings(max_iter: u32, tol: f64) -> DefaultSettings<f64> {
     DefaultSettingsBuilder::default()
         .verbose(false)
         .presolve_enable(false)
         .input_sparse_dropzeros(false)
         .max_iter(max_iter)
+        .tol_gap_abs(tol)
+        .tol_gap_rel(tol)
+        .tol_feas(tol)
         .build()
         .unwrap_or_default()
 }
@@ -225,6 +227,7 @@ pub struct QpSolver {
     inputs: usize,
     horizon: usize,
     max_iter: u32,
+    tol: f64,
     g: CscMatrix<f64>,
     solver: Option<DefaultSolver<f64>>,
     p_values: Vec<f64>,
@@ -274,12 +277,13 @@ pub fn upper_csc(m: &Mat) -> CscMatrix<f64> {
 }
 
 impl QpSolver {
-    /// A solver for `inputs` inputs over `horizon` steps.
-    pub fn new(inputs: usize, horizon: usize, max_iter: u32) -> Self {
+    /// A solver for `inputs` inputs over `horizon` steps ([`solver_settings`]).
+    pub fn new(inputs: usize, horizon: usize, max_iter: u32, tol: f64) -> Self {
         Self {
             inputs,
             horizon,
             max_iter,
+            tol,
             g: csc_of(&constraint_matrix(inputs, horizon)),
             solver: None,
             p_values: Vec::new(),
@@ -301,7 +305,6 @@ impl QpSolver {
                 status: SolverStatus::NumericalError,
                 u: vec![0.0; nm],
                 iterations: 0,
-                solve_time_s: 0.0,
             };
         }
         self.p_values.clear();
@@ -327,7 +330,7 @@ impl QpSolver {
                 &self.g,
                 &c.w,
                 &cones,
-                solver_settings(self.max_iter),
+                solver_settings(self.max_iter, self.tol),
             )
             .ok();
         }
@@ -336,7 +339,6 @@ impl QpSolver {
                 status: SolverStatus::NumericalError,
                 u: vec![0.0; nm],
                 iterations: 0,
-                solve_time_s: 0.0,
             };
         };
         s.solve();
@@ -345,7 +347,6 @@ impl QpSolver {
             status: sol.status,
             u: sol.x.clone(),
             iterations: sol.iterations,
-            solve_time_s: sol.solve_time,
         }
     }
 }

@@ -99,6 +99,8 @@ pub struct MpcSettings {
     pub rotor_accel_revps2: f64,
     /// Iteration limit of each QP.
     pub max_iter: u32,
+    /// Gap and feasibility tolerance of each QP.
+    pub qp_tolerance: f64,
 }
 
 impl Default for MpcSettings {
@@ -124,6 +126,7 @@ impl Default for MpcSettings {
             pitch_surface_rate_radps: 80.0_f64.to_radians(),
             rotor_accel_revps2: 20.0,
             max_iter: 50,
+            qp_tolerance: 1e-6,
         }
     }
 }
@@ -133,8 +136,10 @@ impl Default for MpcSettings {
 pub struct MpcStats {
     /// Wall time of each step's condensing and QP solve \[s\].
     pub step_times_s: Vec<f64>,
-    /// clarabel's own solve time of each step \[s\].
+    /// Wall time of each step's QP solve alone \[s\].
     pub solve_times_s: Vec<f64>,
+    /// Interior-point iterations of each step.
+    pub iterations: Vec<u32>,
     /// QPs not solved.
     pub failures: u64,
     /// Steps flown on the fallback.
@@ -245,7 +250,12 @@ impl MpcController {
         }
         let sched = lpv.scheduled();
         Ok(Self {
-            solver: QpSolver::new(m, settings.horizon, settings.max_iter),
+            solver: QpSolver::new(
+                m,
+                settings.horizon,
+                settings.max_iter,
+                settings.qp_tolerance,
+            ),
             settings,
             terminal,
             r,
@@ -504,10 +514,14 @@ impl Controller for MpcController {
             u_prev: &prev_t,
         };
         let c = condense(&data, self.settings.horizon);
+        let solve_started = Instant::now();
         let sol = self.solver.solve(&c);
+        self.stats
+            .solve_times_s
+            .push(solve_started.elapsed().as_secs_f64());
+        self.stats.iterations.push(sol.iterations);
         self.last_status = status_name(sol.status);
         self.last_iterations = sol.iterations;
-        self.stats.solve_times_s.push(sol.solve_time_s);
         let u_new = if sol.accepted() {
             if let Some((t0, steps)) = self.in_fallback.take() {
                 self.emit(

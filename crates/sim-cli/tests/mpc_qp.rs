@@ -139,7 +139,7 @@ fn solve_uncondensed(c: &Case, horizon: usize) -> (SolverStatus, Vec<f64>) {
     }
     let p: CscMatrix<f64> = csc_of(&h_upper);
     let cones = [ZeroConeT(nx), NonnegativeConeT(4 * nu)];
-    let mut s = DefaultSolver::new(&p, &g, &csc_of(&a), &b, &cones, solver_settings(200))
+    let mut s = DefaultSolver::new(&p, &g, &csc_of(&a), &b, &cones, solver_settings(200, 1e-10))
         .expect("uncondensed QP set-up");
     s.solve();
     (s.solution.status, s.solution.x[..nu].to_vec())
@@ -214,7 +214,7 @@ fn condensed_qp_matches_the_uncondensed_qp_on_random_cases() {
         let (n, m, horizon) = (2 + i % 5, 1 + i % 3, 1 + i % 6);
         let c = case(&mut rng, n, m, true);
         let cond = condense(&c.data(), horizon);
-        let mut solver = QpSolver::new(m, horizon, 200);
+        let mut solver = QpSolver::new(m, horizon, 200, 1e-10);
         let sol = solver.solve(&cond);
         let (status, u_ref) = solve_uncondensed(&c, horizon);
         assert_eq!(sol.status, status, "case {i}: statuses differ");
@@ -254,7 +254,7 @@ fn condensed_qp_without_active_bounds_is_the_finite_horizon_lq_law() {
         let (n, m, horizon) = (2 + i % 4, 1 + i % 3, 2 + i % 5);
         let c = case(&mut rng, n, m, false);
         let cond = condense(&c.data(), horizon);
-        let sol = QpSolver::new(m, horizon, 200).solve(&cond);
+        let sol = QpSolver::new(m, horizon, 200, 1e-10).solve(&cond);
         assert_eq!(sol.status, SolverStatus::Solved);
         let u_lq = unconstrained_lq(&c, horizon);
         let scale = 1.0 + u_lq.iter().fold(0.0f64, |s, v| s.max(v.abs()));
@@ -273,7 +273,7 @@ fn conflicting_bounds_are_reported_infeasible() {
     let mut c = case(&mut rng, 3, 2, true);
     c.u_min[1] = 1.0;
     c.u_max[1] = -1.0;
-    let sol = QpSolver::new(2, 5, 200).solve(&condense(&c.data(), 5));
+    let sol = QpSolver::new(2, 5, 200, 1e-10).solve(&condense(&c.data(), 5));
     assert!(!sol.accepted(), "status {:?}", sol.status);
     assert!(matches!(
         sol.status,
