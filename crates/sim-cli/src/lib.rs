@@ -11,6 +11,11 @@
 //! the outcome, [`run_cli`] is `tiltsim run`. Monte Carlo robustness campaigns (sampled
 //! aircraft parameters, seeds and rotor failures, one table of outcomes) are [`campaign`],
 //! on the command line [`campaign_cli`] (`tiltsim campaign`).
+//!
+//! Transition control: [`lpv_model`] (trimmed, linearized, discretized models along the
+//! transition, interpolated in the tilt), [`mpc`] (the condensed QP, clarabel),
+//! [`mpc_controller`] (`[controller] kind = "mpc"`), with [`discrete`] (zero-order hold,
+//! Riccati).
 #![deny(missing_docs)]
 
 pub mod aircraft_file;

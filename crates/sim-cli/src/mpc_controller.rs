@@ -18,7 +18,9 @@
 //!    law of [S] `v_z = −k_h ΔH` (k_h = 0.3 /s) as the output
 //!    `y_vz = ḣ + k_h (h − h_ref)` weighted to zero, with the linearized
 //!    `ḣ = sin θ₀ ũ − cos θ₀ w̃ + (u₀ cos θ₀ + w₀ sin θ₀) θ̃`; `h_ref` from
-//!    `autopilot.altitude_m`, else the altitude at engagement.
+//!    `autopilot.altitude_m`, else the altitude at engagement, plus the integral of the
+//!    altitude error (gain `ki_altitude_per_s`, 0.3 /s, clamped to ±10 m), which removes
+//!    the bias of the interpolated equilibria.
 //! 4. The condensed QP over the horizon ([`crate::mpc`]) with the input bounds (rotor
 //!    speeds within the motors' limits, the pitch surface within
 //!    `±pitch_surface_limit_rad`, 0.1 rad as in [S]) and rate bounds; its first input is
@@ -79,12 +81,9 @@ pub struct MpcSettings {
     pub q_vz: f64,
     /// Gain of the vertical-speed law `v_z = −k_h ΔH` \[1/s\].
     pub climb_gain_per_s: f64,
-    /// Integral gain on the speed error, added to the speed reference \[1/s\].
+    /// Integral gain on the speed error, added to the speed reference \[1/s\] (0 by
+    /// default: it removes the lag of the speed ramp but then overshoots at its end).
     pub ki_speed_per_s: f64,
-    /// Lead of the speed reference \[s\]: the reference flown is
-    /// `V_ref + τ_lead dV_ref/dt`, which takes out the lag of a speed ramp and ends with
-    /// the ramp (no integrator to unwind at the end of the transition).
-    pub speed_lead_s: f64,
     /// Integral gain on the altitude error, added to the altitude reference \[1/s\].
     pub ki_altitude_per_s: f64,
     /// Weight of each rotor-speed command deviation \[1/(rev/s)²\].
@@ -118,7 +117,6 @@ impl Default for MpcSettings {
             q_h: 10_000.0,
             climb_gain_per_s: 0.3,
             ki_speed_per_s: 0.0,
-            speed_lead_s: 0.0,
             ki_altitude_per_s: 0.3,
             r_rotor: 1.0,
             r_surface: 100.0,
@@ -164,7 +162,6 @@ pub struct MpcController {
     h_ref0: f64,
     speed_integral_mps: f64,
     altitude_integral_m: f64,
-    last_v_ref_raw: Option<f64>,
     in_fallback: Option<(f64, u64)>,
     events: Vec<(f64, String)>,
     stats: MpcStats,
@@ -269,7 +266,6 @@ impl MpcController {
             h_ref0: 0.0,
             speed_integral_mps: 0.0,
             altitude_integral_m: 0.0,
-            last_v_ref_raw: None,
             in_fallback: None,
             events: Vec::new(),
             stats: MpcStats::default(),
@@ -417,7 +413,6 @@ impl Controller for MpcController {
         self.engaged = false;
         self.speed_integral_mps = 0.0;
         self.altitude_integral_m = 0.0;
-        self.last_v_ref_raw = None;
         self.in_fallback = None;
         self.events.clear();
         self.stats = MpcStats::default();
@@ -483,11 +478,7 @@ impl Controller for MpcController {
         self.altitude_integral_m = (self.altitude_integral_m
             + self.settings.ki_altitude_per_s * (h_ref - x[X_H]) * dt)
             .clamp(-10.0, 10.0);
-        let v_ref_dot = self
-            .last_v_ref_raw
-            .map_or(0.0, |p| (v_ref - p) / dt.max(1e-9));
-        self.last_v_ref_raw = Some(v_ref);
-        let dv = v_ref + self.settings.speed_lead_s * v_ref_dot + self.speed_integral_mps - v0;
+        let dv = v_ref + self.speed_integral_mps - v0;
         let mut r = vec![0.0; n];
         r[X_U] = dv * alpha0.cos();
         r[X_W] = dv * alpha0.sin();

@@ -200,3 +200,46 @@ fn infeasible_qp_falls_back_and_is_reported() {
     let d = out.trajectory.column("surface_cmd_deg_3").unwrap();
     assert!(d.iter().skip(5).all(|x| x.abs() <= 5.73), "{:?}", &d[..10]);
 }
+
+#[test]
+fn bad_mpc_settings_name_the_file_and_key() {
+    let dir = std::env::temp_dir().join(format!("tiltsim-mpc-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let aircraft =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../assets/aircraft/uam_6rotor.toml");
+    let base = format!(
+        "name = \"bad\"\naircraft = {:?}\nduration_s = 1.0\n[initial]\npreset = \"hover\"\naltitude_m = 304.8\n",
+        aircraft.display().to_string()
+    );
+    for (extra, key, reason) in [
+        (
+            "[controller]\nkind = \"mpc\"\nmodels = 1\n",
+            "controller.models",
+            "2 to 91",
+        ),
+        (
+            "[controller]\nkind = \"mpc\"\nhorizon = 0\n",
+            "controller.horizon",
+            "1 to 100",
+        ),
+        (
+            "[controller]\nkind = \"fbw\"\nmodels = 4\n",
+            "controller.models",
+            "only the mpc",
+        ),
+        (
+            "[controller]\nkind = \"mpc\"\ncruise_speed_mps = -3.0\n",
+            "controller.cruise_speed_mps",
+            "",
+        ),
+    ] {
+        let p = dir.join("bad.toml");
+        std::fs::write(&p, format!("{base}{extra}")).unwrap();
+        let e = Scenario::load(&p).unwrap_err().to_string();
+        assert!(
+            e.contains("bad.toml") && e.contains(key) && e.contains(reason),
+            "{extra}: {e}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
