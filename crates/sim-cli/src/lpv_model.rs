@@ -33,6 +33,12 @@
 //! row per reduced state, `A_r = S A T`, `B_r = S B T_u` — exact for symmetric motions,
 //! because mirror images have identical rows.
 //!
+//! The rotor-speed rows are set from the motor law `ṅ = (n_cmd − n)/τ`
+//! ([`fdm_core::motor`], exact inside the speed range) rather than taken from the
+//! differences: where a trim has a rotor stopped at its lower speed bound (the front and
+//! rear pairs of the UAM vehicle at 30° and 0°), the central difference straddles the
+//! bound and halves the slope.
+//!
 //! # Discretization and interpolation
 //! Each reduced model is discretized with the exact zero-order hold over the control step
 //! ([`crate::discrete::zoh`], the matrix exponential of `[A B; 0 0] T`). Between the two
@@ -49,7 +55,7 @@ use crate::trim_presets::{
     DEFAULT_MAX_PITCH_RAD,
 };
 use fdm_core::linearize::{input_of, linearize, Frame};
-use fdm_core::tiltrotor::MAX_ROTORS;
+use fdm_core::tiltrotor::{AircraftState, Commands, MAX_ROTORS};
 
 const DEG: f64 = std::f64::consts::PI / 180.0;
 
@@ -110,6 +116,10 @@ pub struct GridModel {
     pub u0: Vec<f64>,
     /// Richardson error estimate of the linearization.
     pub jacobian_error: f64,
+    /// The trimmed aircraft state.
+    pub trim_state: AircraftState,
+    /// The trimmed commands.
+    pub trim_commands: Commands,
 }
 
 /// The model interpolated at one tilt.
@@ -281,12 +291,26 @@ impl LpvModel {
                     let (ri, rs) = row.members[0];
                     col.iter().map(|&(ci, cs)| rs * cs * m(ri, ci)).sum::<f64>()
                 };
-            let a_c = Mat::from_fn(states.len(), states.len(), |i, j| {
+            let mut a_c = Mat::from_fn(states.len(), states.len(), |i, j| {
                 reduce(&states[i], &states[j].members, &|r, c| lin.a[(r, c)])
             });
-            let b_c = Mat::from_fn(states.len(), inputs.len(), |i, j| {
+            let mut b_c = Mat::from_fn(states.len(), inputs.len(), |i, j| {
                 reduce(&states[i], &inputs[j].members, &|r, c| lin.b[(r, c)])
             });
+            // Motor rows from the motor law itself (module header).
+            for (k, g) in rotor_groups.iter().enumerate() {
+                let tau = a.model.rotors[g.trailing_zeros() as usize]
+                    .motor
+                    .time_constant_s
+                    .max(fdm_core::motor::MIN_TIME_CONSTANT_S);
+                let row = RIGID_STATES + k;
+                for j in 0..states.len() {
+                    *a_c.at_mut(row, j) = if j == row { -1.0 / tau } else { 0.0 };
+                }
+                for j in 0..inputs.len() {
+                    *b_c.at_mut(row, j) = if j == k { 1.0 / tau } else { 0.0 };
+                }
+            }
             let mut x0: Vec<f64> = states
                 .iter()
                 .map(|s| {
@@ -307,6 +331,8 @@ impl LpvModel {
                 x0,
                 u0,
                 jacobian_error: lin.a_error.max(lin.b_error),
+                trim_state: o.result.state,
+                trim_commands: o.result.commands,
             });
         }
         models.sort_by(|p, q| p.tilt_rad.total_cmp(&q.tilt_rad));
