@@ -208,7 +208,9 @@ impl QpSolution {
 
 /// The settings of every MPC solve: no presolve and no zero dropping (so the data can be
 /// updated in place), quiet, at most `max_iter` iterations, the duality gap (absolute
-/// and relative) and feasibility tolerances `tol` (clarabel's default is 1e-8).
+/// and relative) and feasibility tolerances `tol` (clarabel's default is 1e-8), and no
+/// equilibration (its scaling would be computed from the first step's data and kept;
+/// without it the transition's QPs take 9 instead of 10 iterations at the median).
 pub fn solver_settings(max_iter: u32, tol: f64) -> DefaultSettings<f64> {
     DefaultSettingsBuilder::default()
         .verbose(false)
@@ -218,6 +220,7 @@ pub fn solver_settings(max_iter: u32, tol: f64) -> DefaultSettings<f64> {
         .tol_gap_abs(tol)
         .tol_gap_rel(tol)
         .tol_feas(tol)
+        .equilibrate_enable(false)
         .build()
         .unwrap_or_default()
 }
