@@ -245,7 +245,7 @@ pub struct StitchedTable {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ControllerFile {
-    /// The controller: `open_loop` or `fbw`.
+    /// The controller: `open_loop`, `fbw` or `mpc`.
     pub kind: String,
     /// Its rate \[Hz\].
     pub rate_hz: f64,
