@@ -12,6 +12,11 @@
 //! aircraft parameters, seeds and rotor failures, one table of outcomes) are [`campaign`],
 //! on the command line [`campaign_cli`] (`tiltsim campaign`).
 //!
+//! Transition control: [`lpv_model`] (trimmed, linearized, discretized models along the
+//! transition, interpolated in the tilt), [`mpc`] (the condensed QP, clarabel),
+//! [`mpc_controller`] (`[controller] kind = "mpc"`), with [`discrete`] (zero-order hold,
+//! Riccati).
+//!
 //! Cargo feature `full` (default): everything above. Without it (`default-features =
 //! false`) the library is the file readers and checkers only — aircraft, vehicle,
 //! scenario, sensor and check-case files, stitched-model tables, the FBW data and
@@ -37,6 +42,8 @@ pub mod criteria;
 #[cfg(feature = "full")]
 pub mod design_cli;
 #[cfg(feature = "full")]
+pub mod discrete;
+#[cfg(feature = "full")]
 pub mod envelope;
 pub mod error;
 pub mod fbw_config;
@@ -50,7 +57,14 @@ pub mod log_mcap;
 #[cfg(feature = "full")]
 pub mod loop_margins;
 #[cfg(feature = "full")]
+pub mod lpv_model;
+#[cfg(feature = "full")]
 pub mod margins_cli;
+#[cfg(feature = "full")]
+pub mod mpc;
+#[cfg(feature = "full")]
+pub mod mpc_controller;
+pub mod mpc_settings;
 pub mod output;
 #[cfg(feature = "full")]
 pub mod plot;

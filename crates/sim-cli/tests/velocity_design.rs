@@ -24,13 +24,24 @@ fn the_design_is_written_into_the_aircraft_file_in_place() {
     let d = design(&weights, &ObserverNoise::default()).unwrap();
     write_into(&file, &d).unwrap();
     let text = std::fs::read_to_string(&file).unwrap();
-    assert!(text.contains("# Velocity level of the FBW"), "comments lost");
+    assert!(
+        text.contains("# Velocity level of the FBW"),
+        "comments lost"
+    );
     assert!(text.contains("schedule_tilt_deg"), "other keys lost");
     let a = Aircraft::load(&file).unwrap();
     let v = a.file.fbw.as_ref().unwrap().velocity.as_ref().unwrap();
     // Double-integrator closed form: k_iV = √0.04 = 0.2, k_V = √(1 + 2·0.2).
-    assert!((v.airspeed_gains[1] - 0.2).abs() < 1e-4, "{:?}", v.airspeed_gains);
-    assert!((v.airspeed_gains[0] - 1.4_f64.sqrt()).abs() < 1e-4, "{:?}", v.airspeed_gains);
+    assert!(
+        (v.airspeed_gains[1] - 0.2).abs() < 1e-4,
+        "{:?}",
+        v.airspeed_gains
+    );
+    assert!(
+        (v.airspeed_gains[0] - 1.4_f64.sqrt()).abs() < 1e-4,
+        "{:?}",
+        v.airspeed_gains
+    );
     assert!((v.climb_gains[0] - d.climb_gains[0]).abs() < 1e-4);
     std::fs::remove_dir_all(&dir).unwrap();
 }
@@ -47,5 +58,8 @@ fn an_aircraft_without_a_velocity_section_is_refused() {
     })
     .unwrap_err()
     .to_string();
-    assert!(e.contains("fbw.velocity") && e.contains("uam_6rotor.toml"), "{e}");
+    assert!(
+        e.contains("fbw.velocity") && e.contains("uam_6rotor.toml"),
+        "{e}"
+    );
 }
