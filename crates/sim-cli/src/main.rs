@@ -1,6 +1,8 @@
-//! The `tiltsim` command. With no arguments it runs the built-in default job: every NESC
-//! 6-DOF check-case in `assets/checkcases`, printing the comparison with the reference
-//! tools and writing the trajectories to `out/checkcases/`. `tiltsim aircraft <file>`
+//! The `tiltsim` command. With no arguments it runs the built-in default job: the eVTOL
+//! flies hover → cruise → hover under the FBW velocity mode
+//! (`assets/scenarios/evtol_transition.toml`), writing its MCAP log, figure, CSV and
+//! summary to `out/runs/evtol_transition/`. `tiltsim checkcase` flies the NESC 6-DOF
+//! check-cases of `assets/checkcases` against the reference tools. `tiltsim aircraft <file>`
 //! checks an aircraft definition and prints its derived properties; `tiltsim trim`,
 //! `linearize` and `envelope` trim it, linearize it and map its level-flight envelope;
 //! `tiltsim run <scenario>…` flies scenarios in the loop; `tiltsim campaign <scenario>`
@@ -125,7 +127,17 @@ fn checkcases(files: Vec<PathBuf>, out: PathBuf, quiet: bool) -> Result<bool, si
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        None => checkcases(Vec::new(), PathBuf::from("out/checkcases"), false),
+        None => sim_cli::run_cli::run_command(sim_cli::run_cli::RunArgs {
+            files: vec![std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("../../assets/scenarios/evtol_transition.toml")],
+            out: PathBuf::from("out/runs"),
+            monte_carlo: None,
+            seed: None,
+            log_each: false,
+            no_log: false,
+            no_plot: false,
+            quiet: false,
+        }),
         Some(Command::Checkcase { files, out, quiet }) => checkcases(files, out, quiet),
         Some(Command::Aircraft { files }) => aircraft(files),
         Some(Command::Trim(cmd)) => sim_cli::trim_cli::run(cmd),
