@@ -785,12 +785,17 @@ fn build(
         }
     };
     if f.controller.kind == "fbw" {
-        // The aircraft's FBW data must build (errors name the aircraft file and key).
-        crate::fbw_controller::FbwController::new(
-            &aircraft,
-            controller_mode,
-            h * controller_steps as f64,
-        )?;
+        // The aircraft's FBW data must build (errors name the aircraft file and key); the
+        // velocity mode's schedule is checked here and trimmed when the controller is
+        // built for the run (from the nominal aircraft in a campaign).
+        if controller_mode == FbwMode::Velocity {
+            crate::transition_schedule::velocity_section(&aircraft)?;
+        }
+        let checked = match controller_mode {
+            FbwMode::Velocity => FbwMode::Attitude,
+            m => m,
+        };
+        crate::fbw_controller::FbwController::new(&aircraft, checked, h * controller_steps as f64)?;
     }
     let mut mpc = crate::mpc_settings::MpcSettings::default();
     for (key, given) in [

@@ -192,14 +192,10 @@ pub fn force_weights(aircraft: &Aircraft) -> Option<[f64; 2]> {
         .map(|v| v.force_weights)
 }
 
-/// The velocity-level parameters of `aircraft` (module header): its `[fbw.velocity]`
-/// section with the schedule trimmed. `inner` is the FBW's inner-loop data (its on-board
-/// model gives the schedule's forces); `actuator_lag_s` the inner loop's.
-pub fn velocity_params(
-    aircraft: &Aircraft,
-    inner: &InnerLoopParams,
-    actuator_lag_s: f64,
-) -> Result<VelocityLevelParams> {
+/// The aircraft's `[fbw.velocity]` section, checked without trimming it (present, the
+/// schedule's arrays of one length with finite values and increasing airspeeds): what a
+/// scenario file checks when it names the velocity mode.
+pub fn velocity_section(aircraft: &Aircraft) -> Result<&VelocityFile> {
     let path = aircraft.path.as_path();
     let key = |k: &str| format!("fbw.velocity.{k}");
     let Some(f) = aircraft.file.fbw.as_ref().and_then(|f| f.velocity.as_ref()) else {
@@ -220,9 +216,6 @@ pub fn velocity_params(
             ),
         ));
     }
-    let mut probe = InnerLoop::new(*inner, 0.01)
-        .map_err(|e| Error::config(path, "fbw", format!("FBW parameters rejected: {e}")))?;
-    let mut points = Vec::with_capacity(n);
     for k in 0..n {
         let v = f.schedule_airspeed_mps[k];
         let tilt = f.schedule_tilt_deg[k];
@@ -240,6 +233,28 @@ pub fn velocity_params(
                 format!("must be finite, got {tilt}"),
             ));
         }
+    }
+    Ok(f)
+}
+
+/// The velocity-level parameters of `aircraft` (module header): its `[fbw.velocity]`
+/// section with the schedule trimmed. `inner` is the FBW's inner-loop data (its on-board
+/// model gives the schedule's forces); `actuator_lag_s` the inner loop's.
+pub fn velocity_params(
+    aircraft: &Aircraft,
+    inner: &InnerLoopParams,
+    actuator_lag_s: f64,
+) -> Result<VelocityLevelParams> {
+    let path = aircraft.path.as_path();
+    let key = |k: &str| format!("fbw.velocity.{k}");
+    let f = velocity_section(aircraft)?;
+    let n = f.schedule_airspeed_mps.len();
+    let mut probe = InnerLoop::new(*inner, 0.01)
+        .map_err(|e| Error::config(path, "fbw", format!("FBW parameters rejected: {e}")))?;
+    let mut points = Vec::with_capacity(n);
+    for k in 0..n {
+        let v = f.schedule_airspeed_mps[k];
+        let tilt = f.schedule_tilt_deg[k];
         let req = TrimRequest::level(v, TiltSetting::Given(tilt * DEG), 0.0);
         let problem = crate::trim_presets::build(aircraft, &req)?;
         let result = problem.problem.solve(&aircraft.model, &problem.env);

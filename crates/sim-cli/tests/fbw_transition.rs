@@ -153,3 +153,30 @@ fn the_harder_transitions_complete_under_control() {
         );
     }
 }
+
+#[test]
+fn a_velocity_section_that_does_not_trim_or_is_missing_is_refused_naming_the_key() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenarios");
+    let scenario = std::fs::read_to_string(dir.join("evtol_transition.toml")).unwrap();
+    let aircraft = std::fs::read_to_string(dir.join("../aircraft/evtol_8prop.toml")).unwrap();
+    // No [fbw.velocity]: the scenario does not load.
+    let start = aircraft.find("[fbw.velocity]").unwrap();
+    let without = &aircraft[..start];
+    let e = Scenario::parse_texts(&dir.join("evtol_transition.toml"), &scenario, without)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("fbw.velocity") && e.contains("evtol_8prop.toml"),
+        "{e}"
+    );
+    // A point the trim does not reach from its cold start (hover tilt at 26 m/s): the
+    // controller is refused, naming the point.
+    let bad = aircraft.replace(
+        "schedule_tilt_deg     = [90.0, 90.0, 90.0, 85.0, 75.0, 70.0, 65.0, 55.0, 40.0, 25.0, 10.0, 0.0, 0.0, 0.0]",
+        "schedule_tilt_deg     = [90.0, 90.0, 90.0, 85.0, 75.0, 70.0, 65.0, 55.0, 40.0, 25.0, 10.0, 0.0, 0.0, 90.0]",
+    );
+    assert_ne!(bad, aircraft);
+    let s = Scenario::parse_texts(&dir.join("evtol_transition.toml"), &scenario, &bad).unwrap();
+    let e = controller_for(&s).err().unwrap().to_string();
+    assert!(e.contains("fbw.velocity.schedule_tilt_deg[13]"), "{e}");
+}
