@@ -375,27 +375,44 @@ impl VelocityLevel {
     /// A velocity level stepping every `dt_s` (validates the parameters).
     pub fn new(params: VelocityLevelParams, dt_s: f64) -> Result<Self, FbwError> {
         positive("dt_s", dt_s)?;
-        positive("mass_kg", params.mass_kg)?;
-        positive("gravity_mps2", params.gravity_mps2)?;
-        positive("airspeed_observer_radps", params.airspeed_observer_radps)?;
-        positive("climb_observer_radps", params.climb_observer_radps)?;
-        non_negative("pitot_min_airspeed_mps", params.pitot_min_airspeed_mps)?;
-        positive(
-            "airspeed_ref_time_constant_s",
-            params.airspeed_ref_time_constant_s,
-        )?;
-        positive(
-            "airspeed_accel_limit_mps2",
-            params.airspeed_accel_limit_mps2,
-        )?;
-        positive(
-            "airspeed_decel_limit_mps2",
-            params.airspeed_decel_limit_mps2,
-        )?;
-        positive("airspeed_ref_lead_mps", params.airspeed_ref_lead_mps)?;
-        positive("airspeed_jerk_limit_mps3", params.airspeed_jerk_limit_mps3)?;
-        positive("climb_accel_limit_mps2", params.climb_accel_limit_mps2)?;
-        let [c_lo, c_hi] = params.climb_limits_mps;
+        let p = &params;
+        for (name, v) in [
+            ("mass_kg", p.mass_kg),
+            ("gravity_mps2", p.gravity_mps2),
+            ("airspeed_observer_radps", p.airspeed_observer_radps),
+            ("climb_observer_radps", p.climb_observer_radps),
+            (
+                "airspeed_ref_time_constant_s",
+                p.airspeed_ref_time_constant_s,
+            ),
+            ("airspeed_accel_limit_mps2", p.airspeed_accel_limit_mps2),
+            ("airspeed_decel_limit_mps2", p.airspeed_decel_limit_mps2),
+            ("airspeed_ref_lead_mps", p.airspeed_ref_lead_mps),
+            ("airspeed_jerk_limit_mps3", p.airspeed_jerk_limit_mps3),
+            ("climb_accel_limit_mps2", p.climb_accel_limit_mps2),
+            ("pitch_washout_s", p.pitch_washout_s),
+        ] {
+            positive(name, v)?;
+        }
+        let [kv, kiv] = p.airspeed_gains;
+        let [w, zeta, kih] = p.climb_gains;
+        for (name, v) in [
+            ("pitot_min_airspeed_mps", p.pitot_min_airspeed_mps),
+            ("airspeed_gains", kv),
+            ("airspeed_gains", kiv),
+            ("climb_gains", w),
+            ("climb_gains", zeta),
+            ("climb_gains", kih),
+            ("inversion_filter_s", p.inversion_filter_s),
+            ("actuator_lag_s", p.actuator_lag_s),
+            ("pitch_gain_radps", p.pitch_gain_radps),
+            ("pitch_brake_gain_radps", p.pitch_brake_gain_radps),
+            ("pitch_correction_limit_rad", p.pitch_correction_limit_rad),
+            ("integrator_limit_mps2", p.integrator_limit_mps2),
+        ] {
+            non_negative(name, v)?;
+        }
+        let [c_lo, c_hi] = p.climb_limits_mps;
         if !(c_lo.is_finite() && c_hi.is_finite() && c_lo <= 0.0 && c_hi >= 0.0) {
             return Err(FbwError::InvalidParameter {
                 parameter: "climb_limits_mps",
@@ -403,22 +420,6 @@ impl VelocityLevel {
                 reason: "must be finite, the lowest ≤ 0 ≤ the highest",
             });
         }
-        for g in params.airspeed_gains {
-            non_negative("airspeed_gains", g)?;
-        }
-        for g in params.climb_gains {
-            non_negative("climb_gains", g)?;
-        }
-        non_negative("inversion_filter_s", params.inversion_filter_s)?;
-        non_negative("actuator_lag_s", params.actuator_lag_s)?;
-        non_negative("pitch_gain_radps", params.pitch_gain_radps)?;
-        non_negative("pitch_brake_gain_radps", params.pitch_brake_gain_radps)?;
-        positive("pitch_washout_s", params.pitch_washout_s)?;
-        non_negative(
-            "pitch_correction_limit_rad",
-            params.pitch_correction_limit_rad,
-        )?;
-        non_negative("integrator_limit_mps2", params.integrator_limit_mps2)?;
         let mut s = Self {
             p: params,
             dt_s,

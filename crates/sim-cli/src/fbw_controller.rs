@@ -58,6 +58,19 @@ fn failed_actuators(h: &fdm_core::tiltrotor::Faults) -> [bool; ACTUATORS] {
     failed
 }
 
+/// The FBW's actuator vector (speeds, tilts, surfaces) of the plant's commands.
+pub fn actuator_vector(c: &Commands) -> ActuatorVector {
+    let mut u = ActuatorVector::zeros();
+    for i in 0..MAX_ENGINES.min(MAX_ROTORS) {
+        u[i] = c.rotor_speed_revps[i];
+        u[TILT_OFFSET + i] = c.tilt_rad[i];
+    }
+    for j in 0..MAX_SURFACES.min(ACTUATORS - SURFACE_OFFSET) {
+        u[SURFACE_OFFSET + j] = c.surface_rad[j];
+    }
+    u
+}
+
 /// What the pilot commands (module header).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum FbwMode {
@@ -219,18 +232,6 @@ impl FbwController {
     pub fn last_output(&self) -> Option<&InnerLoopOutput> {
         self.last.as_ref()
     }
-
-    fn actuator_vector(c: &Commands) -> ActuatorVector {
-        let mut u = ActuatorVector::zeros();
-        for i in 0..MAX_ENGINES.min(MAX_ROTORS) {
-            u[i] = c.rotor_speed_revps[i];
-            u[TILT_OFFSET + i] = c.tilt_rad[i];
-        }
-        for j in 0..MAX_SURFACES.min(ACTUATORS - SURFACE_OFFSET) {
-            u[SURFACE_OFFSET + j] = c.surface_rad[j];
-        }
-        u
-    }
 }
 
 impl Controller for FbwController {
@@ -265,7 +266,7 @@ impl Controller for FbwController {
         ];
         let raw_airspeed = nan_unless(sensors.airspeed_mps.valid, sensors.airspeed_mps.value);
         if !self.engaged {
-            let u0 = Self::actuator_vector(&self.initial);
+            let u0 = actuator_vector(&self.initial);
             self.airspeed_filter.reset(if raw_airspeed.is_finite() {
                 raw_airspeed
             } else {

@@ -35,12 +35,12 @@
 use crate::aircraft_file::Aircraft;
 use crate::error::{Error, Result};
 use crate::trim_presets::{TiltSetting, TrimRequest};
-use fbw::effectiveness::{ActuatorVector, ACTUATORS, MAX_ENGINES, SURFACE_OFFSET, TILT_OFFSET};
+use fbw::effectiveness::MAX_ENGINES;
 use fbw::inner_loop::{InnerLoop, InnerLoopParams};
 use fbw::velocity_level::{
     SchedulePoint, TransitionSchedule, VelocityLevelParams, MAX_SCHEDULE_POINTS,
 };
-use fdm_core::tiltrotor::{Commands, MAX_ROTORS, MAX_SURFACES};
+use fdm_core::tiltrotor::MAX_ROTORS;
 use fdm_core::Vector3;
 use serde::Deserialize;
 
@@ -169,18 +169,6 @@ fn d_int_limit() -> f64 {
     2.0
 }
 
-fn actuator_vector(c: &Commands) -> ActuatorVector {
-    let mut u = ActuatorVector::zeros();
-    for i in 0..MAX_ENGINES.min(MAX_ROTORS) {
-        u[i] = c.rotor_speed_revps[i];
-        u[TILT_OFFSET + i] = c.tilt_rad[i];
-    }
-    for j in 0..MAX_SURFACES.min(ACTUATORS - SURFACE_OFFSET) {
-        u[SURFACE_OFFSET + j] = c.surface_rad[j];
-    }
-    u
-}
-
 /// The velocity mode's allocation weights of X and Z (`force_weights`), when the
 /// aircraft has a `[fbw.velocity]` section.
 pub fn force_weights(aircraft: &Aircraft) -> Option<[f64; 2]> {
@@ -276,7 +264,7 @@ pub fn velocity_params(
             &Vector3::zeros(),
         );
         let o = (result, outputs);
-        let u = actuator_vector(&o.0.commands);
+        let u = crate::fbw_controller::actuator_vector(&o.0.commands);
         probe.reset(&u, &Vector3::zeros(), [0.0, 0.0], v);
         let forces = probe.virtual_controls(&u);
         let lift = o.1.airframe_load_factor + o.1.propeller_load_factor;
