@@ -41,6 +41,7 @@ use crate::effectiveness::{
     MAX_ENGINES, MAX_SURFACES, SURFACE_OFFSET, TILT_OFFSET, VIRTUAL_CONTROLS,
 };
 use crate::error::{non_negative, positive};
+use crate::finite_or;
 use crate::rate_level::{RateLevel, RateLevelParams, RateOutput};
 use crate::FbwError;
 use nalgebra::{SVector, Vector3};
@@ -202,14 +203,6 @@ pub struct InnerLoop {
     saturated: [bool; 3],
     dt_s: f64,
     mode: InnerMode,
-}
-
-fn finite_or(x: f64, fallback: f64) -> f64 {
-    if x.is_finite() {
-        x
-    } else {
-        fallback
-    }
 }
 
 impl InnerLoop {

@@ -100,5 +100,14 @@ pub mod velocity_level;
 
 pub use error::FbwError;
 
+/// `x` when finite, else `fallback` (the blocks' hold of a last valid value).
+pub(crate) fn finite_or(x: f64, fallback: f64) -> f64 {
+    if x.is_finite() {
+        x
+    } else {
+        fallback
+    }
+}
+
 /// Version of the FBW parameter layout this crate understands.
 pub const PARAMETER_LAYOUT_VERSION: u32 = 0;

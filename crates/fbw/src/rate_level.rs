@@ -17,6 +17,7 @@
 //! replaced by the reference rate (the regulator's error is zero: rate feedback is lost,
 //! the feed-forward stays) and reported in [`RateOutput::rate_valid`].
 use crate::error::{non_negative, positive};
+use crate::finite_or;
 use crate::reference_model::{ReferenceModel, ReferenceModelParams};
 use crate::FbwError;
 use nalgebra::{Matrix3, Vector3};
@@ -58,14 +59,6 @@ pub struct RateLevel {
     reference: [ReferenceModel; 3],
     integral: [f64; 3],
     dt_s: f64,
-}
-
-fn finite_or(x: f64, fallback: f64) -> f64 {
-    if x.is_finite() {
-        x
-    } else {
-        fallback
-    }
 }
 
 impl RateLevel {

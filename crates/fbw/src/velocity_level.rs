@@ -72,6 +72,7 @@
 //! Whatever the inputs, every output is finite.
 use crate::effectiveness::MAX_ENGINES;
 use crate::error::{non_negative, positive};
+use crate::finite_or;
 use crate::FbwError;
 use nalgebra::{Matrix3, Vector3};
 
@@ -344,14 +345,6 @@ pub struct VelocityLevel {
     force_f_n: [f64; 2],
     attitude_rad: [f64; 2],
     specific_force_b: Vector3<f64>,
-}
-
-fn finite_or(x: f64, fallback: f64) -> f64 {
-    if x.is_finite() {
-        x
-    } else {
-        fallback
-    }
 }
 
 /// `R_θΦ = R_y(θ) R_x(Φ)`: body axes to the heading-level frame.

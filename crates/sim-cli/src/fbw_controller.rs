@@ -339,7 +339,8 @@ impl Controller for FbwController {
                     // below the coordination speed (hover keeps its wings level).
                     let v_c = d.inner.attitude.turn_coordination_speed_mps;
                     let r = 0.5 * d.rate_limit_radps[2];
-                    let bank_max = (r * (v.airspeed_mps - v_c).max(0.0) / 9.806_65)
+                    let bank_max = (r * (v.airspeed_mps - v_c).max(0.0)
+                        / fdm_core::atmosphere::STANDARD_GRAVITY_MPS2)
                         .atan()
                         .min(d.attitude_limit_rad[0]);
                     (pilot.roll * d.attitude_limit_rad[0]).clamp(-bank_max, bank_max)

@@ -207,9 +207,9 @@ mod tests {
     }
 
     #[test]
-    fn the_disk_margin_of_a_lagged_integrator_matches_its_closed_form() {
-        // L = k / (s (τ s + 1)): |S − T| peaks where |L| … evaluated on the same grid by
-        // brute force with complex arithmetic written out differently.
+    fn the_disk_margin_of_a_lagged_integrator_matches_a_direct_evaluation() {
+        // L = k / (s (τ s + 1)) evaluated directly on the same grid (the chain sum with
+        // the lag divided out, written as one complex fraction).
         let (k, tau) = (2.0_f64, 0.3_f64);
         let mut worst = 0.0_f64;
         for s in 0..=4000 {
