@@ -12,6 +12,24 @@
 //! is commanded). The rate loop seen by the regulator is `ω̇ = α/(τ_a s + 1)`: the error
 //! dynamics have the characteristic polynomial `τ_a s³ + s² + K_p s + K_i`.
 //!
+//! # Disturbance observer
+//! What the inversion does not model — aerodynamic moments that grow with side-slip or
+//! α during a manoeuvre, effectiveness errors — acts on the loop as an unknown angular
+//! acceleration `d` in `ω̇ = α/(τ_a s + 1) + d`. A PI regulator leaves a growing error
+//! against a growing `d`. Per axis with bandwidth `ω_d > 0`, the observer estimates it
+//! from the measured rate and the rate level's own past commands,
+//!
+//! ```text
+//! r_k = (ω_k − ω_{k−1})/Δt − (â_k + â_{k−1})/2,   â_{k+1} = e^{−Δt/τ_a} â_k + (1 − e^{−Δt/τ_a}) α_k
+//! d̂_k = d̂_{k−1} + (1 − e^{−ω_d Δt}) (r_k − d̂_{k−1}),   α_k = α_cmd,k − d̂_k
+//! ```
+//! (the backward difference is the mean acceleration over the step, so the modelled
+//! acceleration `â` is averaged over the same step), and subtracts it from the command:
+//! the error against a constant `d` vanishes without the integrator, against a ramp it
+//! is constant and the integrator removes it. The estimate is clamped to the integrator
+//! limit, frozen with the integrator on a saturated axis, and cleared on an axis whose
+//! rate is invalid.
+//!
 //! The integral is clamped to `±integrator_limit_radps2` and frozen on an axis the
 //! allocator reports saturated (anti-windup). A non-finite measured rate on an axis is
 //! replaced by the reference rate (the regulator's error is zero: rate feedback is lost,
@@ -37,6 +55,9 @@ pub struct RateLevelParams {
     pub integrator_limit_radps2: [f64; 3],
     /// Actuator lag anticipated by the feed-forward \[s\] (0: none).
     pub actuator_lag_s: f64,
+    /// Bandwidth of the disturbance observer per axis \[rad/s\] (0: none; module
+    /// header).
+    pub disturbance_bandwidth_radps: [f64; 3],
 }
 
 /// What the rate level computed in a step.
@@ -50,6 +71,29 @@ pub struct RateOutput {
     pub accel_cmd_radps2: Vector3<f64>,
     /// Whether each axis had a valid measured rate.
     pub rate_valid: [bool; 3],
+    /// Estimated unmodelled angular acceleration the command compensates \[rad/s²\].
+    pub disturbance_radps2: Vector3<f64>,
+}
+
+/// State of the disturbance observer of one axis (module header).
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+struct DisturbanceAxis {
+    /// Measured rate of the last step (NaN: none yet).
+    last_rate_radps: f64,
+    /// Modelled acceleration delivered by the actuators, this step and the last.
+    accel_model_radps2: f64,
+    last_accel_model_radps2: f64,
+    /// The estimate.
+    estimate_radps2: f64,
+}
+
+impl DisturbanceAxis {
+    fn cleared() -> Self {
+        Self {
+            last_rate_radps: f64::NAN,
+            ..Self::default()
+        }
+    }
 }
 
 /// The rate level (module header).
@@ -58,6 +102,10 @@ pub struct RateLevel {
     params: RateLevelParams,
     reference: [ReferenceModel; 3],
     integral: [f64; 3],
+    disturbance: [DisturbanceAxis; 3],
+    /// `e^{−Δt/τ_a}` and `1 − e^{−ω_d Δt}` per axis (module header).
+    lag_decay: f64,
+    observer_gain: [f64; 3],
     dt_s: f64,
 }
 
@@ -70,6 +118,10 @@ impl RateLevel {
             non_negative("ki_per_s2", params.ki_per_s2[i])?;
             non_negative("integrator_limit_radps2", params.integrator_limit_radps2[i])?;
             positive("inertia_kgm2 (diagonal)", params.inertia_kgm2[(i, i)])?;
+            non_negative(
+                "disturbance_bandwidth_radps",
+                params.disturbance_bandwidth_radps[i],
+            )?;
         }
         non_negative("actuator_lag_s", params.actuator_lag_s)?;
         if params.inertia_kgm2.iter().any(|v| !v.is_finite())
@@ -86,10 +138,21 @@ impl RateLevel {
             ReferenceModel::new(params.reference[1], dt_s)?,
             ReferenceModel::new(params.reference[2], dt_s)?,
         ];
+        let lag_decay = if params.actuator_lag_s > 0.0 {
+            libm::exp(-dt_s / params.actuator_lag_s)
+        } else {
+            0.0
+        };
+        let observer_gain = params
+            .disturbance_bandwidth_radps
+            .map(|w| 1.0 - libm::exp(-w * dt_s));
         Ok(Self {
             params,
             reference,
             integral: [0.0; 3],
+            disturbance: [DisturbanceAxis::cleared(); 3],
+            lag_decay,
+            observer_gain,
             dt_s,
         })
     }
@@ -102,6 +165,7 @@ impl RateLevel {
     /// Clears the integrals and puts the reference models at rest at `rate_radps`.
     pub fn reset(&mut self, rate_radps: &Vector3<f64>) {
         self.integral = [0.0; 3];
+        self.disturbance = [DisturbanceAxis::cleared(); 3];
         for i in 0..3 {
             self.reference[i].reset(rate_radps[i]);
         }
@@ -142,10 +206,11 @@ impl RateLevel {
         omega_b_radps: &Vector3<f64>,
         saturated: &[bool; 3],
     ) -> RateOutput {
-        let p = &self.params;
+        let p = self.params;
         let mut alpha = Vector3::zeros();
         let mut valid = [true; 3];
         let mut omega = Vector3::zeros();
+        let mut disturbance = Vector3::zeros();
         for i in 0..3 {
             let r = finite_or(rate_ref_radps[i], 0.0);
             valid[i] = omega_b_radps[i].is_finite();
@@ -157,10 +222,15 @@ impl RateLevel {
                 let next = self.integral[i] + p.ki_per_s2[i] * e * self.dt_s;
                 self.integral[i] = next.max(-lim).min(lim);
             }
-            alpha[i] = finite_or(accel_ref_radps2[i], 0.0)
+            let command = finite_or(accel_ref_radps2[i], 0.0)
                 + p.actuator_lag_s * finite_or(jerk_ref_radps3[i], 0.0)
                 + p.kp_per_s[i] * e
                 + self.integral[i];
+            disturbance[i] = self.observe(i, valid[i].then_some(w), saturated[i]);
+            alpha[i] = command - disturbance[i];
+            self.disturbance[i].accel_model_radps2 = self.lag_decay
+                * self.disturbance[i].accel_model_radps2
+                + (1.0 - self.lag_decay) * alpha[i];
         }
         let j = p.inertia_kgm2;
         let moment = j * alpha + omega.cross(&(j * omega));
@@ -173,7 +243,30 @@ impl RateLevel {
             ),
             accel_cmd_radps2: alpha,
             rate_valid: valid,
+            disturbance_radps2: disturbance,
         }
+    }
+
+    /// One step of the disturbance observer of axis `i` with the measured rate (`None`:
+    /// invalid); returns the estimate to compensate (module header).
+    fn observe(&mut self, i: usize, rate_radps: Option<f64>, saturated: bool) -> f64 {
+        let gain = self.observer_gain[i];
+        let lim = self.params.integrator_limit_radps2[i];
+        let s = &mut self.disturbance[i];
+        let Some(w) = rate_radps.filter(|_| gain > 0.0) else {
+            *s = DisturbanceAxis::cleared();
+            return 0.0;
+        };
+        let accel_model = s.accel_model_radps2;
+        if s.last_rate_radps.is_finite() && !saturated {
+            let measured = (w - s.last_rate_radps) / self.dt_s;
+            let residual = measured - 0.5 * (accel_model + s.last_accel_model_radps2);
+            let next = s.estimate_radps2 + gain * (residual - s.estimate_radps2);
+            s.estimate_radps2 = finite_or(next, 0.0).max(-lim).min(lim);
+        }
+        s.last_rate_radps = w;
+        s.last_accel_model_radps2 = accel_model;
+        s.estimate_radps2
     }
 
     /// Keeps the rate-command reference models at `rate_radps` (bumpless hand-over from

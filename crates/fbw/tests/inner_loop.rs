@@ -71,6 +71,7 @@ fn params() -> InnerLoopParams {
             ki_per_s2: [20.0; 3],
             integrator_limit_radps2: [2.0; 3],
             actuator_lag_s: 0.05,
+            disturbance_bandwidth_radps: [0.0; 3],
         },
         attitude: AttitudeLevelParams {
             reference: [ReferenceModelParams {

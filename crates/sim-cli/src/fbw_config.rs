@@ -19,6 +19,7 @@
 //! rate_ki_per_s2 = [35.0, 20.0, 12.0]
 //! rate_integrator_limit_degps2 = [120.0, 120.0, 120.0]
 //! actuator_lag_s = 0.05                         # lag the feed-forward anticipates
+//! rate_disturbance_bandwidth_radps = [0.0, 0.0, 0.0]  # disturbance observer (0: off)
 //! attitude_limit_deg = [30.0, 25.0]             # full stick in attitude mode (Φ, Θ)
 //! attitude_natural_frequency_radps = 8.4        # rise ≈ 3.36 / ω_n = 0.4 s, ζ = 1
 //! attitude_kp_per_s = [1.5, 2.5]              # phase margins: `tiltsim margins`
@@ -75,6 +76,8 @@ pub struct FbwFile {
     pub rate_integrator_limit_degps2: [f64; 3],
     /// Actuator lag of the feed-forward \[s\].
     pub actuator_lag_s: f64,
+    /// Rate-level disturbance observer bandwidths \[rad/s\] (0: off).
+    pub rate_disturbance_bandwidth_radps: [f64; 3],
     /// Full-stick attitude commands \[deg\].
     pub attitude_limit_deg: [f64; 2],
     /// Attitude reference models' ω_n \[rad/s\] (ζ = 1).
@@ -130,6 +133,7 @@ impl Default for FbwFile {
             rate_ki_per_s2: [35.0, 20.0, 12.0],
             rate_integrator_limit_degps2: [120.0, 120.0, 120.0],
             actuator_lag_s: 0.05,
+            rate_disturbance_bandwidth_radps: [0.0; 3],
             attitude_limit_deg: [30.0, 25.0],
             attitude_natural_frequency_radps: 8.4,
             attitude_kp_per_s: [1.5, 2.5],
@@ -324,6 +328,7 @@ pub fn fbw_data(aircraft: &Aircraft) -> Result<FbwData> {
             ki_per_s2: file.rate_ki_per_s2,
             integrator_limit_radps2: file.rate_integrator_limit_degps2.map(|x| x * DEG),
             actuator_lag_s: file.actuator_lag_s,
+            disturbance_bandwidth_radps: file.rate_disturbance_bandwidth_radps,
         },
         attitude: AttitudeLevelParams {
             reference: [
@@ -403,6 +408,10 @@ fn validate(path: &Path, f: &FbwFile) -> Result<()> {
         non_negative(
             &format!("rate_integrator_limit_degps2[{i}]"),
             f.rate_integrator_limit_degps2[i],
+        )?;
+        non_negative(
+            &format!("rate_disturbance_bandwidth_radps[{i}]"),
+            f.rate_disturbance_bandwidth_radps[i],
         )?;
     }
     for i in 0..2 {

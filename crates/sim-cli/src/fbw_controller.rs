@@ -454,6 +454,9 @@ impl Controller for FbwController {
             ("moment_ach_x_nm", o.achieved[0]),
             ("moment_ach_y_nm", o.achieved[1]),
             ("moment_ach_z_nm", o.achieved[2]),
+            ("disturbance_p_degps2", o.rate.disturbance_radps2[0] * r),
+            ("disturbance_q_degps2", o.rate.disturbance_radps2[1] * r),
+            ("disturbance_r_degps2", o.rate.disturbance_radps2[2] * r),
             ("allocation_iterations", f64::from(o.status.iterations)),
             (
                 "saturated_axes",
