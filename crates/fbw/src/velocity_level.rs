@@ -48,7 +48,10 @@
 //! propeller force beyond the trim share is moved onto the wing by pitching (the α loop
 //! of METHODS §3.5 without an α sensor); in hover the correction washes out. A braking
 //! force the allocator cannot meet (`X_req < X_achieved`) raises the nose at
-//! `k_ΘX (X_achieved − X_req)/(m g)`: the thrust then brakes. The
+//! `k_ΘX (X_achieved − X_req)/(m g)`: the thrust then brakes. The request itself is
+//! kept above the backward force the propellers can give, `X_req ≥ −r |Z̄|`: an
+//! unreachable braking request drives the allocation to its limits (speeds switching
+//! between their bounds step after step); the part below the floor counts as unmet. The
 //! preferred tilt and rotor speeds of the allocator are the schedule's at `V̂` (without
 //! them the speeds and tilts wander in the allocation's null space, towards rotors at
 //! their limits).
@@ -237,6 +240,10 @@ pub struct VelocityLevelParams {
     /// `k_ΘX` \[rad/s\]: pitch-up per unmet braking force (share of the weight): the nose
     /// comes up to decelerate where the tilt alone cannot.
     pub pitch_brake_gain_radps: f64,
+    /// Backward propeller force the request may ask for, per unit of the filtered
+    /// propeller force along body z (`X_req ≥ −r |Z̄|`; a tilt past the vertical gives
+    /// at most `tan(δ_max − 90°)`); the braking beyond it goes to the pitch-up brake.
+    pub backward_force_ratio: f64,
     /// Wash-out time constant τ_Θ of the pitch correction in hover \[s\].
     pub pitch_washout_s: f64,
     /// Limit of the pitch correction `|ΔΘ|` \[rad\].
@@ -400,6 +407,7 @@ impl VelocityLevel {
             ("actuator_lag_s", p.actuator_lag_s),
             ("pitch_gain_radps", p.pitch_gain_radps),
             ("pitch_brake_gain_radps", p.pitch_brake_gain_radps),
+            ("backward_force_ratio", p.backward_force_ratio),
             ("pitch_correction_limit_rad", p.pitch_correction_limit_rad),
             ("integrator_limit_mps2", p.integrator_limit_mps2),
         ] {
@@ -603,13 +611,19 @@ impl VelocityLevel {
             -(aup_cmd - self.accel_h_f[1]),
         );
         let df_b = r.transpose() * da_h * m;
-        let force = [self.force_f_n[0] + df_b[0], self.force_f_n[1] + df_b[2]];
+        let force_x_raw = self.force_f_n[0] + df_b[0];
+        // A braking force beyond what the propellers can push backwards is not asked of
+        // the allocator (it would drive every actuator to a limit); the pitch-up brake
+        // takes it.
+        let force_x_floor = -p.backward_force_ratio * self.force_f_n[1].abs();
+        let force = [force_x_raw.max(force_x_floor), self.force_f_n[1] + df_b[2]];
 
         // Lift sharing through pitch.
         let s = p.schedule.at(v_hat);
         let share = s.airframe_share;
         let climl = p.pitch_correction_limit_rad;
-        let brake_unmet = (input.requested_force_n[0] - input.achieved_force_n[0]).min(0.0);
+        let brake_unmet =
+            (force_x_raw.min(input.requested_force_n[0]) - input.achieved_force_n[0]).min(0.0);
         let brake_unmet = finite_or(brake_unmet, 0.0);
         self.pitch_corr_rad += dt
             * (-p.pitch_gain_radps * share * (force[1] - s.force_z_n) / (m * g)

@@ -91,6 +91,8 @@ fn params() -> InnerLoopParams {
             surface_weight_per_rad: 1.1,
             gamma: 1e-3,
             max_iterations: 40,
+            linearization_passes: 2,
+            motor_lag_s: 0.06,
         },
         surfaces: SurfaceScheduleParams {
             pitot_noise_variance_m2ps2: 0.48,

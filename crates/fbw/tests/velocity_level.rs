@@ -42,6 +42,7 @@ fn params() -> VelocityLevelParams {
         actuator_lag_s: 0.05,
         pitch_gain_radps: 0.1,
         pitch_brake_gain_radps: 0.5,
+        backward_force_ratio: 0.05,
         pitch_washout_s: 3.0,
         pitch_correction_limit_rad: 0.14,
         integrator_limit_mps2: 2.0,
@@ -143,6 +144,43 @@ fn the_inversion_asks_for_the_mass_times_the_missing_acceleration() {
         "{} vs {expected}",
         o.force_request_n[0]
     );
+}
+
+#[test]
+fn a_braking_request_beyond_the_backward_force_goes_to_the_nose_up_brake() {
+    // Engaged at 20 m/s in level flight with the propellers holding the schedule's
+    // force; the pilot asks for 5 m/s: the inversion wants m a_cmd of backward force,
+    // more than the propellers can push backwards (r |Z|), so the request stops at
+    // −r |Z| and the pitch correction grows nose-up by k_ΘX (unmet)/(m g) per second.
+    let dt = 0.01;
+    let p = params();
+    let mut vl = VelocityLevel::new(p, dt).unwrap();
+    let z = -40.0;
+    vl.reset(20.0, 50.0, [0.0, 0.1], [0.0, z]);
+    let f_b = Vector3::new(0.0, 0.0, z / p.mass_kg);
+    let mut input = level_input(20.0, 50.0, f_b, [0.0, z]);
+    input.airspeed_cmd_mps = 5.0;
+    let floor = -p.backward_force_ratio * z.abs();
+    let mut last_correction = f64::NAN;
+    for k in 0..300 {
+        let o = vl.step(&input);
+        assert!(
+            o.force_request_n[0] >= floor - 1e-12,
+            "step {k}: X request {} below the floor {floor}",
+            o.force_request_n[0]
+        );
+        // The allocator meets the floor, not the raw request; the propellers' z force
+        // (so the floor) stays.
+        input.requested_force_n = o.force_request_n;
+        input.achieved_force_n = [o.force_request_n[0], z];
+        last_correction = o.pitch_correction_rad;
+        if o.accel_cmd_mps2[0] * p.mass_kg < 2.0 * floor {
+            assert!(o.force_request_n[0] <= floor + 1e-9);
+        }
+    }
+    // The deceleration asked for is m × 0.5 m/s² ≈ 19.5 N beyond the floor's 2 N: the
+    // nose comes up (to the correction's limit within 3 s at k_ΘX = 0.5 rad/s).
+    assert!(last_correction > 0.05, "pitch correction {last_correction}");
 }
 
 #[test]

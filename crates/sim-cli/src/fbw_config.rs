@@ -35,6 +35,10 @@
 //! surface_weight_per_deg = 0.02
 //! gamma = 1.0e-3
 //! max_iterations = 40
+//! linearization_passes = 1                     # allocations per step (successive linearization)
+//! # motor_lag_s = 0.06                         # on-board rotor-speed estimate's lag [s]
+//!                                               # (default: the slowest motor's time constant;
+//!                                               # 0: linearize at the commands)
 //! speed_rate_limit_rpmps = 1.0e9                # rotor-speed command rate limit
 //! pitot_noise_variance_m2ps2 = 0.48             # after the airspeed filter
 //! airspeed_filter_time_constant_s = 0.2
@@ -108,6 +112,11 @@ pub struct FbwFile {
     pub gamma: f64,
     /// Active-set iteration cap.
     pub max_iterations: u16,
+    /// Allocations per step, each relinearized at the previous result.
+    pub linearization_passes: u8,
+    /// Lag of the on-board rotor-speed estimate \[s\] (None: the slowest motor's time
+    /// constant; 0: linearize at the commands).
+    pub motor_lag_s: Option<f64>,
     /// Rotor-speed command rate limit \[rpm/s\].
     pub speed_rate_limit_rpmps: f64,
     /// Pitot noise variance after the filter \[m²/s²\].
@@ -149,6 +158,8 @@ impl Default for FbwFile {
             surface_weight_per_deg: 0.02,
             gamma: 1.0e-3,
             max_iterations: 40,
+            linearization_passes: 1,
+            motor_lag_s: None,
             speed_rate_limit_rpmps: 1.0e9,
             pitot_noise_variance_m2ps2: 0.48,
             airspeed_filter_time_constant_s: 0.2,
@@ -353,6 +364,13 @@ pub fn fbw_data(aircraft: &Aircraft) -> Result<FbwData> {
             surface_weight_per_rad: file.surface_weight_per_deg / DEG,
             gamma: file.gamma,
             max_iterations: file.max_iterations,
+            linearization_passes: file.linearization_passes,
+            motor_lag_s: file.motor_lag_s.unwrap_or_else(|| {
+                model.rotors[..n]
+                    .iter()
+                    .map(|r| r.motor.time_constant_s)
+                    .fold(0.0, f64::max)
+            }),
         },
         surfaces: SurfaceScheduleParams {
             pitot_noise_variance_m2ps2: file.pitot_noise_variance_m2ps2,
@@ -449,6 +467,16 @@ fn validate(path: &Path, f: &FbwFile) -> Result<()> {
     positive("tilt_weight_per_deg", f.tilt_weight_per_deg)?;
     positive("surface_weight_per_deg", f.surface_weight_per_deg)?;
     positive("gamma", f.gamma)?;
+    if let Some(lag) = f.motor_lag_s {
+        non_negative("motor_lag_s", lag)?;
+    }
+    if f.linearization_passes == 0 {
+        return Err(Error::config(
+            path,
+            key("linearization_passes"),
+            "must be >= 1",
+        ));
+    }
     if f.max_iterations == 0 {
         return Err(Error::config(path, key("max_iterations"), "must be >= 1"));
     }

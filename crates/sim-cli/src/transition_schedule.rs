@@ -27,6 +27,7 @@
 //! inversion_filter_s = 0.1            # incremental-inversion low-pass
 //! pitch_gain_radps = 0.1              # lift moved to the wing by pitch
 //! pitch_brake_gain_radps = 0.5       # nose up where the tilt cannot brake
+//! backward_force_ratio = 0.05        # X_req ≥ −0.05 |Z|: braking beyond goes to pitch
 //! force_weights = [0.1, 0.3]          # allocation weights of X, Z in this mode
 //! pitch_washout_s = 3.0
 //! pitch_correction_limit_deg = 4.0   # keeps α below the stall while braking
@@ -99,6 +100,9 @@ pub struct VelocityFile {
     /// Pitch-up per unmet braking force \[rad/s\].
     #[serde(default = "d_brake_gain")]
     pub pitch_brake_gain_radps: f64,
+    /// Backward propeller force per unit of body-z propeller force the request may ask.
+    #[serde(default = "d_backward_force_ratio")]
+    pub backward_force_ratio: f64,
     /// Allocation weights of the force axes X, Z in the velocity mode \[1/N\] (replace
     /// `fbw.virtual_weights[3..5]`: the moments keep priority over an unmet force).
     #[serde(default = "d_force_weights")]
@@ -155,6 +159,9 @@ fn d_pitch_gain() -> f64 {
 }
 fn d_brake_gain() -> f64 {
     0.5
+}
+fn d_backward_force_ratio() -> f64 {
+    0.05
 }
 fn d_force_weights() -> [f64; 2] {
     [0.1, 0.3]
@@ -312,6 +319,7 @@ pub fn velocity_params(
         actuator_lag_s,
         pitch_gain_radps: f.pitch_gain_radps,
         pitch_brake_gain_radps: f.pitch_brake_gain_radps,
+        backward_force_ratio: f.backward_force_ratio,
         pitch_washout_s: f.pitch_washout_s,
         pitch_correction_limit_rad: f.pitch_correction_limit_deg * DEG,
         integrator_limit_mps2: f.integrator_limit_mps2,

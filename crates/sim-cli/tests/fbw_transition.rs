@@ -8,9 +8,8 @@
 //! (METHODS §3.7: about 1 m lost going forward, about 5 m coming back, with overshoot and
 //! oscillation): both conversions complete (cruise reached at tilt 0, hover reached at the
 //! hover tilt), the airspeed overshoot stays within 0.5 m/s of the command, the altitude
-//! within 1 m of the start both ways (the requirement is 0.5 m: met on some seeds, not
-//! on all — README, "Transitions"), and no sustained oscillation: the airspeed settles in
-//! cruise and the climb rate settles in the final hover.
+//! within 0.5 m of the start both ways, and no sustained oscillation: the airspeed
+//! settles in cruise and the climb rate settles in the final hover.
 use sim_cli::run_cli::controller_for;
 use sim_cli::scenario_file::Scenario;
 use sim_cli::sil_run::{run, RunOptions, RunOutcome};
@@ -85,8 +84,8 @@ fn hover_to_cruise_to_hover_holds_altitude_without_airspeed_overshoot() {
             "seed {seed}: cruise airspeed not settled"
         );
         // Altitude both ways.
-        assert!(forward < 1.0, "seed {seed}: forward {forward}");
-        assert!(back < 1.0, "seed {seed}: back {back}");
+        assert!(forward < 0.5, "seed {seed}: forward {forward}");
+        assert!(back < 0.5, "seed {seed}: back {back}");
         // Final hover: the climb rate settles.
         let climb = window(&o, "climb_rate_mps", 95.0, 100.0);
         assert!(climb.iter().all(|c| c.abs() < 0.5), "seed {seed}");
@@ -128,11 +127,11 @@ fn the_transition_scenarios_meet_their_criteria() {
 #[test]
 fn the_harder_transitions_complete_under_control() {
     // These do not meet every criterion of their files (README, "Transitions"): the 30°
-    // turn leaves 0.5 m by a few tenths in the back-transition, the headwind with
-    // moderate turbulence leaves the 2 m band. Checked here: they complete with the
-    // attitude under control and the altitude within wider bounds.
+    // turn holds the altitude but overshoots the airspeed bound by a few hundredths, the
+    // headwind with moderate turbulence leaves the 2 m band. Checked here: they complete
+    // with the attitude under control and the altitude within wider bounds.
     for (name, altitude_bound_m) in [
-        ("evtol_transition_turn30.toml", 1.0),
+        ("evtol_transition_turn30.toml", 0.5),
         ("evtol_transition_headwind_turbulence.toml", 5.0),
     ] {
         let o = fly(&scenario_file(name));
