@@ -1,11 +1,13 @@
 //! `tiltsim design <aircraft>`: the velocity level's gains by LQR and its observers by
-//! Kalman filtering ([`crate::velocity_design`]), with the disk margins of the loops;
+//! Kalman filtering ([`crate::velocity_design`]), with the disk margins of the loops at
+//! the plant input (state feedback, the loops flown through the level's observers, and
+//! the model-based LQG without and with loop-transfer recovery);
 //! `--write` puts them into the aircraft file's `[fbw.velocity]` section in place
 //! (comments and layout kept; every other key untouched).
 use crate::aircraft_file::Aircraft;
 use crate::error::{Error, Result};
 use crate::output::write_atomic;
-use crate::velocity_design::{design, DesignWeights, ObserverNoise, VelocityDesign};
+use crate::velocity_design::{design, DesignWeights, DiskMargin, ObserverNoise, VelocityDesign};
 use clap::Args;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -24,6 +26,9 @@ pub struct DesignArgs {
     /// Lag between commanded and achieved acceleration in the margins \[s\].
     #[arg(long, default_value_t = DesignWeights::default().lag_s)]
     pub lag: f64,
+    /// Recovery level q of the model-based LQG (process noise q·B·Bᵀ added) \[m²/s³\].
+    #[arg(long, default_value_t = DesignWeights::default().recovery_q)]
+    pub recovery_q: f64,
     /// Process noise density of the airspeed (gusts) \[m²/s³\].
     #[arg(long, default_value_t = ObserverNoise::default().airspeed_process_m2ps3)]
     pub gust_psd: f64,
@@ -57,15 +62,53 @@ pub fn format_design(d: &VelocityDesign) -> String {
         "  climb:    l = [{:.4}, {:.4}, {:.4}] → climb_observer_radps = {:.4}",
         d.climb_kalman[0], d.climb_kalman[1], d.climb_kalman[2], d.observer_radps[1]
     );
-    let _ = writeln!(s, "disk margins at the plant input (balanced):");
-    for (name, m) in ["airspeed", "climb"].iter().zip(d.margins.iter()) {
+    let _ = writeln!(
+        s,
+        "disk margins at the plant input (balanced), airspeed | climb:"
+    );
+    let _ = writeln!(
+        s,
+        "  state feedback (LQR)     {} | {}",
+        margin(&d.margins[0]),
+        margin(&d.margins[1])
+    );
+    let _ = writeln!(
+        s,
+        "  flown (observers above)  {} | {}",
+        margin(&d.flown_margins[0]),
+        margin(&d.flown_margins[1])
+    );
+    let _ = writeln!(
+        s,
+        "  model-based LQG (pitot | barometer only), recovery q·B·Bᵀ [m²/s³]:"
+    );
+    let listed = d.recovery.iter().any(|r| r.q_m2ps3 == d.recovered.q_m2ps3);
+    let extra = (!listed).then_some(&d.recovered);
+    for r in d.recovery.iter().chain(extra) {
+        let chosen = if r.q_m2ps3 == d.recovered.q_m2ps3 {
+            "  chosen"
+        } else {
+            ""
+        };
         let _ = writeln!(
             s,
-            "  {name:<9} α = {:.3}: ±{:.1} dB, ±{:.1}° (worst at {:.2} rad/s)",
-            m.alpha, m.gain_margin_db, m.phase_margin_deg, m.frequency_radps
+            "    q = {:<8} {} | {}   l = {:.3} | [{:.3}, {:.3}]{chosen}",
+            format!("{}", r.q_m2ps3),
+            margin(&r.margins[0]),
+            margin(&r.margins[1]),
+            r.airspeed_l,
+            r.climb_l[0],
+            r.climb_l[1]
         );
     }
     s
+}
+
+fn margin(m: &DiskMargin) -> String {
+    format!(
+        "α {:.3} ±{:>4.1} dB ±{:>4.1}° @{:>5.2} rad/s",
+        m.alpha, m.gain_margin_db, m.phase_margin_deg, m.frequency_radps
+    )
 }
 
 fn set_array(table: &mut toml_edit::Table, key: &str, values: &[f64]) {
@@ -102,7 +145,8 @@ pub fn write_into(path: &Path, d: &VelocityDesign) -> Result<()> {
     write_atomic(path, doc.to_string().as_bytes())
 }
 
-/// Runs `tiltsim design` (module header); true when the margins reach 30° / 6 dB.
+/// Runs `tiltsim design` (module header); true when the margins of the loops flown reach
+/// 30° / 6 dB.
 pub fn run_design(args: DesignArgs) -> Result<bool> {
     let aircraft = Aircraft::load(&args.aircraft)?;
     // The section must exist and build (its schedule is not needed by the design).
@@ -128,6 +172,7 @@ pub fn run_design(args: DesignArgs) -> Result<bool> {
         airspeed_q: [args.airspeed_q[0], args.airspeed_q[1]],
         climb_q: [args.climb_q[0], args.climb_q[1], args.climb_q[2]],
         lag_s: args.lag,
+        recovery_q: args.recovery_q,
     };
     if weights
         .airspeed_q
@@ -135,9 +180,12 @@ pub fn run_design(args: DesignArgs) -> Result<bool> {
         .chain(weights.climb_q.iter())
         .any(|q| !(q.is_finite() && *q > 0.0))
         || !(args.lag.is_finite() && args.lag >= 0.0)
+        || !(args.recovery_q.is_finite() && args.recovery_q >= 0.0)
     {
         return Err(Error::Run(
-            "design: the weights must be finite and > 0, the lag finite and ≥ 0".into(),
+            "design: the weights must be finite and > 0, the lag and the recovery level \
+             finite and ≥ 0"
+                .into(),
         ));
     }
     let noise = ObserverNoise {
@@ -150,7 +198,7 @@ pub fn run_design(args: DesignArgs) -> Result<bool> {
         write_into(&args.aircraft, &d)?;
         println!("written into {} [fbw.velocity]", args.aircraft.display());
     }
-    Ok(d.margins
+    Ok(d.flown_margins
         .iter()
         .all(|m| m.phase_margin_deg >= 30.0 && m.gain_margin_db >= 6.0))
 }
