@@ -16,6 +16,11 @@
 //!   `tiltsim trim` as a [`trim::TrimResult`], the linear model of `tiltsim linearize`
 //!   as a [`linear::LinearModel`] with its [`linear::Mode`]s, and the level-flight
 //!   envelope of `tiltsim envelope` as numpy arrays.
+//! - [`riccati::care`], [`riccati::dare`], [`riccati::lqr`], [`riccati::dlqr`],
+//!   [`riccati::kalman`], [`riccati::dkalman`]: the algebraic Riccati solvers of
+//!   `sim_cli::riccati` (the ones `tiltsim design` uses) and their LQR and Kalman gains on
+//!   numpy arrays; bad arguments and problems without a stabilizing solution are
+//!   `ValueError`s naming the argument.
 //! - [`run::run`], [`run::read_log`]: a scenario flown by the SIL runner of `tiltsim run`
 //!   as a [`run::RunResult`] (signals as numpy arrays, criteria, events, summary), and an
 //!   MCAP run log read back (also a killed run's) as a [`run::Log`].
@@ -33,6 +38,7 @@ mod aircraft;
 mod campaign;
 mod envelope;
 mod linear;
+mod riccati;
 mod run;
 mod trim;
 
@@ -267,6 +273,12 @@ fn _tiltsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<trim::TrimResult>()?;
     m.add_class::<linear::LinearModel>()?;
     m.add_class::<linear::Mode>()?;
+    m.add_function(wrap_pyfunction!(riccati::care, m)?)?;
+    m.add_function(wrap_pyfunction!(riccati::dare, m)?)?;
+    m.add_function(wrap_pyfunction!(riccati::lqr, m)?)?;
+    m.add_function(wrap_pyfunction!(riccati::dlqr, m)?)?;
+    m.add_function(wrap_pyfunction!(riccati::kalman, m)?)?;
+    m.add_function(wrap_pyfunction!(riccati::dkalman, m)?)?;
     m.add_function(wrap_pyfunction!(run::run, m)?)?;
     m.add_function(wrap_pyfunction!(run::read_log, m)?)?;
     m.add_class::<run::RunResult>()?;

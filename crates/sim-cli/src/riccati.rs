@@ -15,7 +15,9 @@
 //!
 //! Every solution is returned with its residual, relative to the equation's terms; a
 //! problem that is not stabilizable (or detectable) shows as no convergence or a
-//! non-stabilizing result and is an error naming the reason.
+//! non-stabilizing result and is an error naming the reason: the closed loop of each
+//! solution is checked, `A − B R⁻¹ Bᵀ P` Hurwitz (continuous) and
+//! `A − B (R + Bᵀ P B)⁻¹ Bᵀ P A` Schur (discrete).
 use crate::error::{Error, Result};
 use faer::linalg::solvers::Solve;
 use faer::Mat;
@@ -74,17 +76,53 @@ fn symmetrize(p: &Matrix) -> Matrix {
 fn check(a: &Matrix, b: &Matrix, q: &Matrix, r: &Matrix) -> Result<()> {
     let n = a.nrows();
     let m = b.ncols();
+    let shape = |x: &Matrix| format!("{}×{}", x.nrows(), x.ncols());
     if a.ncols() != n || b.nrows() != n || q.nrows() != n || q.ncols() != n {
-        return Err(fail("A must be n×n, B n×m, Q n×n"));
+        return Err(fail(format!(
+            "A must be n×n, B n×m, Q n×n (A {}, B {}, Q {})",
+            shape(a),
+            shape(b),
+            shape(q)
+        )));
     }
     if r.nrows() != m || r.ncols() != m {
-        return Err(fail("R must be m×m with m the columns of B"));
+        return Err(fail(format!(
+            "R must be m×m with m = {m} the columns of B (R {})",
+            shape(r)
+        )));
     }
     if n == 0 || m == 0 {
         return Err(fail("empty system"));
     }
     if ![a, b, q, r].iter().all(|x| finite(x)) {
         return Err(fail("non-finite entries"));
+    }
+    Ok(())
+}
+
+/// The eigenvalues of `m` as (re, im).
+fn eigenvalues(m: &Matrix) -> Result<Vec<(f64, f64)>> {
+    let e = m
+        .eigenvalues()
+        .map_err(|e| fail(format!("closed-loop eigenvalues: {e:?}")))?;
+    Ok(e.iter().map(|z| (z.re, z.im)).collect())
+}
+
+/// An error unless every eigenvalue of the closed loop `m` is stable: real part < 0
+/// (continuous) or modulus < 1 (discrete).
+fn stabilizing(m: &Matrix, discrete: bool) -> Result<()> {
+    for (re, im) in eigenvalues(m)? {
+        let (stable, what) = if discrete {
+            (re.hypot(im) < 1.0, format!("modulus {:.3e}", re.hypot(im)))
+        } else {
+            (re < 0.0, format!("real part {re:.3e}"))
+        };
+        if !stable {
+            return Err(fail(format!(
+                "the solution is not stabilizing (closed-loop eigenvalue {re:.4} {im:+.4}j, \
+                 {what}): not stabilizable or not detectable"
+            )));
+        }
     }
     Ok(())
 }
@@ -168,6 +206,7 @@ pub fn care(a: &Matrix, b: &Matrix, q: &Matrix, r: &Matrix) -> Result<RiccatiSol
             sol.relative_residual
         )));
     }
+    stabilizing(&(a - &g * &sol.p), false)?;
     Ok(sol)
 }
 
@@ -213,6 +252,7 @@ pub fn dare(a: &Matrix, b: &Matrix, q: &Matrix, r: &Matrix) -> Result<RiccatiSol
     let scale = max_abs(&(a.transpose() * &p * a))
         .max(max_abs(&p))
         .max(1e-300);
+    stabilizing(&(a - b * &s_inv * atpb.transpose()), true)?;
     Ok(RiccatiSolution {
         relative_residual: max_abs(&residual) / scale,
         p,

@@ -182,3 +182,17 @@ fn an_unstabilizable_system_is_an_error() {
     // Mismatched shapes.
     assert!(care(&a, &from_rows(&[&[1.0]]), &q, &r).is_err());
 }
+
+#[test]
+fn a_non_stabilizing_solution_is_an_error() {
+    // x⁺ = 2 x + u, Q = 0: P = 0 solves the DARE (doubling from H₀ = Q = 0 stays there)
+    // but leaves the closed loop at 2; the stabilizing P = 3 needs (Q, A) detectable.
+    let one = from_rows(&[&[1.0]]);
+    let e = dare(&from_rows(&[&[2.0]]), &one, &from_rows(&[&[0.0]]), &one)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("not stabilizing"), "{e}");
+    // The continuous counterpart (ẋ = x + u, Q = 0) is found: P = 2 (K = 2, A − B K = −1).
+    let s = care(&one, &one, &from_rows(&[&[0.0]]), &one).unwrap();
+    assert!((s.p[(0, 0)] - 2.0).abs() < 1e-9, "{:?}", s.p);
+}

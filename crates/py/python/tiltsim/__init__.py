@@ -17,6 +17,11 @@ from that code. SI units unless a name says otherwise.
   :meth:`LinearModel.to_statespace` (python-control).
 - :func:`envelope` -- the level-flight envelope over airspeed x tilt (``tiltsim
   envelope``) as numpy arrays.
+- :func:`care`, :func:`dare`, :func:`lqr`, :func:`dlqr`, :func:`kalman`,
+  :func:`dkalman` -- the continuous and discrete algebraic Riccati equations (stabilizing
+  solutions, as ``scipy.linalg.solve_continuous_are`` / ``solve_discrete_are``) and the
+  LQR and Kalman gains built on them, on numpy arrays (the solvers ``tiltsim design``
+  uses).
 - :func:`run` -- fly a scenario file (or dict) with the software-in-the-loop runner of
   ``tiltsim run``; returns a :class:`RunResult`: every signal as a numpy array, the
   criteria, events and divergence, :meth:`RunResult.summary`,
@@ -61,9 +66,15 @@ from ._tiltsim import (
     TrimResult,
     __version__,
     atmosphere,
+    care,
     checkcase_files,
+    dare,
+    dkalman,
+    dlqr,
     envelope,
+    kalman,
     linearize,
+    lqr,
     read_log,
     run,
     run_checkcase,
@@ -87,6 +98,12 @@ __all__ = [
     "trim",
     "linearize",
     "envelope",
+    "care",
+    "dare",
+    "lqr",
+    "dlqr",
+    "kalman",
+    "dkalman",
     "TrimResult",
     "LinearModel",
     "Mode",

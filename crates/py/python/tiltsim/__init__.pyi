@@ -13,6 +13,12 @@ from ._tiltsim import Mode as Mode
 from ._tiltsim import TrimError as TrimError
 from ._tiltsim import TrimResult as TrimResult
 from ._tiltsim import envelope as envelope
+from ._tiltsim import care as care
+from ._tiltsim import dare as dare
+from ._tiltsim import lqr as lqr
+from ._tiltsim import dlqr as dlqr
+from ._tiltsim import kalman as kalman
+from ._tiltsim import dkalman as dkalman
 from ._tiltsim import linearize as linearize
 from ._tiltsim import trim as trim
 from ._tiltsim import __version__ as __version__
@@ -41,6 +47,12 @@ __all__ = [
     "trim",
     "linearize",
     "envelope",
+    "care",
+    "dare",
+    "lqr",
+    "dlqr",
+    "kalman",
+    "dkalman",
     "TrimResult",
     "LinearModel",
     "Mode",

@@ -20,6 +20,12 @@ __all__ = [
     "trim",
     "linearize",
     "envelope",
+    "care",
+    "dare",
+    "lqr",
+    "dlqr",
+    "kalman",
+    "dkalman",
     "TrimResult",
     "LinearModel",
     "Mode",
@@ -407,6 +413,25 @@ def envelope(
     altitude_m: float = 0.0,
     max_pitch_deg: float = 15.0,
 ) -> _Envelope: ...
+
+def care(
+    a: npt.ArrayLike, b: npt.ArrayLike, q: npt.ArrayLike, r: npt.ArrayLike
+) -> _Float64Array: ...
+def dare(
+    a: npt.ArrayLike, b: npt.ArrayLike, q: npt.ArrayLike, r: npt.ArrayLike
+) -> _Float64Array: ...
+def lqr(
+    a: npt.ArrayLike, b: npt.ArrayLike, q: npt.ArrayLike, r: npt.ArrayLike
+) -> tuple[_Float64Array, _Float64Array]: ...
+def dlqr(
+    a: npt.ArrayLike, b: npt.ArrayLike, q: npt.ArrayLike, r: npt.ArrayLike
+) -> tuple[_Float64Array, _Float64Array]: ...
+def kalman(
+    a: npt.ArrayLike, c: npt.ArrayLike, w: npt.ArrayLike, v: npt.ArrayLike
+) -> tuple[_Float64Array, _Float64Array]: ...
+def dkalman(
+    a: npt.ArrayLike, c: npt.ArrayLike, w: npt.ArrayLike, v: npt.ArrayLike
+) -> tuple[_Float64Array, _Float64Array]: ...
 
 _PathArg: TypeAlias = str | os.PathLike[str]
 _Verdict: TypeAlias = Literal["PASS", "FAIL", "DIVERGED"]
