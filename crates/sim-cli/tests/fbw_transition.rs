@@ -2,7 +2,9 @@
 //! cruise at 25 m/s and back to hover with the thesis sensor noise on: level
 //! (`assets/scenarios/evtol_transition.toml`) over several noise seeds, and the
 //! transition scenario files (turns, climbs, a back-transition while climbing, a rotor
-//! failure, headwind with turbulence) with their own criteria.
+//! failure, headwind with turbulence) with their own criteria, and the 6-rotor UAM
+//! vehicle from hover to its 68 m/s cruise at 304.8 m (`uam_transition.toml`: altitude
+//! within 1 m).
 //!
 //! What is checked, against the requirements and the published design's results
 //! (METHODS §3.7: about 1 m lost going forward, about 5 m coming back, with overshoot and
@@ -115,6 +117,7 @@ fn the_transition_scenarios_meet_their_criteria() {
         "evtol_transition_climb6.toml",
         "evtol_back_transition_climb4.toml",
         "evtol_transition_rotor_failure.toml",
+        "uam_transition.toml",
     ] {
         let o = fly(&scenario_file(name));
         eprintln!("{name}: {}", if o.passed() { "PASS" } else { "FAIL" });
