@@ -57,8 +57,17 @@ fn the_design_is_written_into_the_aircraft_file_in_place() {
 
 #[test]
 fn an_aircraft_without_a_velocity_section_is_refused() {
+    // The eVTOL file without its [fbw.velocity] section (the last table of the file).
+    let text = std::fs::read_to_string(assets().join("aircraft/evtol_8prop.toml")).unwrap();
+    let cut = text
+        .find("[fbw.velocity]")
+        .expect("the eVTOL file has a velocity section");
+    let dir = std::env::temp_dir().join(format!("tiltsim-design-novel-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("no_velocity.toml");
+    std::fs::write(&path, &text[..cut]).unwrap();
     let e = run_design(DesignArgs {
-        aircraft: assets().join("aircraft/uam_6rotor.toml"),
+        aircraft: path,
         airspeed_q: vec![0.01, 0.44],
         climb_q: vec![0.01, 1.6, 1.8],
         lag: 0.15,
@@ -68,8 +77,9 @@ fn an_aircraft_without_a_velocity_section_is_refused() {
     })
     .unwrap_err()
     .to_string();
+    std::fs::remove_dir_all(&dir).unwrap();
     assert!(
-        e.contains("fbw.velocity") && e.contains("uam_6rotor.toml"),
+        e.contains("fbw.velocity") && e.contains("no_velocity.toml"),
         "{e}"
     );
 }
