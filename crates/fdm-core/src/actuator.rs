@@ -29,6 +29,7 @@
 //!
 //! Units: the actuated quantity's own (e.g. rad and rad/s for a tilt angle); the field
 //! names carry `_s` and `_per_s` only.
+use crate::bounds::within;
 use libm::exp;
 
 /// Parameters of a first-order, position- and rate-limited actuator.
@@ -84,10 +85,13 @@ pub struct Actuator {
     pub mode: ActuatorMode,
 }
 
-/// `x` limited to `[lo, hi]` without ever panicking (unlike `f64::clamp` with `lo > hi`).
+/// `x` limited to `[lo, hi]` without ever panicking (unlike `f64::clamp` with `lo > hi`):
+/// `x.max(lo).min(hi)` for bounds that are not NaN (a NaN `x` gives `lo`), one `maxsd` and
+/// one `minsd` ([`crate::bounds::within`]). A NaN bound (parameters that fail
+/// [`ActuatorParams::validate`]) may give NaN, which the callers map to a held position.
 #[inline]
 fn limit(x: f64, lo: f64, hi: f64) -> f64 {
-    x.max(lo).min(hi)
+    within(x, lo, hi)
 }
 
 impl ActuatorParams {

@@ -67,7 +67,7 @@
 //! `M_b = M_ref + r_ref × F_b` with `r_ref` the reference point in body axes.
 //! Note: [B §3.3] references the pitching moment to the span b; here it is the chord c
 //! (convert a [B §3.3] value as `c_p = c_p,B b / c`, likewise `c_p0`, `c_pa`, `c_pe`).
-use libm::{asin, atan2, cos, exp, sin, sqrt};
+use libm::{asin, atan2, exp, sincos, sqrt};
 use nalgebra::Vector3;
 
 /// Maximum number of control surfaces in a [`ControlSurfaces`] list.
@@ -332,12 +332,21 @@ pub struct AeroLoads {
 }
 
 /// Logistic function `1 / (1 + e^(−x))`, evaluated without overflow.
+///
+/// Beyond |x| = 40 the sum `1 + e^(−|x|)` rounds to exactly 1 (e^(−40) ≈ 4e-18 is below
+/// half an ulp of 1), so the value is exactly 1 for `x ≥ 40` and exactly `e^x` for
+/// `x ≤ −40`: those branches skip the exponential or the division without changing a bit.
+#[inline]
 fn logistic(x: f64) -> f64 {
-    if x >= 0.0 {
+    if x >= 40.0 {
+        1.0
+    } else if x >= 0.0 {
         1.0 / (1.0 + exp(-x))
-    } else {
+    } else if x > -40.0 {
         let e = exp(x);
         e / (1.0 + e)
+    } else {
+        exp(x)
     }
 }
 
@@ -350,7 +359,9 @@ pub fn attached_weight(alpha_rad: f64, alpha_stall_rad: f64, sharpness_per_rad: 
             * logistic(sharpness_per_rad * (alpha_stall_rad + a))
     };
     let s_pi = s(core::f64::consts::PI);
-    let denom = s(0.0) - s_pi;
+    // s(0): both factors are S(M α_s).
+    let s_stall = logistic(sharpness_per_rad * alpha_stall_rad);
+    let denom = s_stall * s_stall - s_pi;
     if denom > 1e-9 {
         ((s(alpha_rad) - s_pi) / denom).clamp(0.0, 1.0)
     } else {
@@ -376,8 +387,8 @@ pub fn loads(
     surface_deflections_rad: &[f64],
 ) -> AeroLoads {
     let alpha = air.alpha_rad;
-    let (sa, ca) = (sin(alpha), cos(alpha));
-    let (sb, cb) = (sin(air.beta_rad), cos(air.beta_rad));
+    let (sa, ca) = sincos(alpha);
+    let (sb, cb) = sincos(air.beta_rad);
     let (cb2, sb2) = (cb * cb, sb * sb);
 
     // Longitudinal coefficients in the plane of symmetry, blended into stall.
@@ -462,6 +473,7 @@ pub fn loads(
 mod tests {
     use super::*;
     use core::f64::consts::{FRAC_PI_2, PI};
+    use libm::{cos, sin};
 
     const RHO: f64 = 1.225;
     const DEG: f64 = PI / 180.0;

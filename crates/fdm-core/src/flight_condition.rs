@@ -55,6 +55,8 @@ pub struct FlightCondition {
     pub air: AirState,
     /// Body rate relative to the Earth, body axes [rad/s].
     pub omega_eb_b_radps: Vector3<f64>,
+    /// Earth rate relative to inertial space, body axes [rad/s].
+    pub omega_ie_b_radps: Vector3<f64>,
     /// Gravitational acceleration at the reference point, body axes [m/s²].
     pub gravitation_b_mps2: Vector3<f64>,
     /// Gravitational acceleration, local NED axes [m/s²].
@@ -90,7 +92,13 @@ impl FlightCondition {
         let airspeed = ad.airspeed_mps;
         let g_e = env.earth.gravitation_e(&state.pos_e_m);
         let g_b = state.q_eb.inverse_rotate(&g_e);
-        let omega_ie_b = state.q_eb.inverse_rotate(&env.earth.omega_ie_e());
+        let omega_ie_e = env.earth.omega_ie_e();
+        // A non-rotating Earth (the flat one) has nothing to rotate.
+        let omega_ie_b = if omega_ie_e == Vector3::zeros() {
+            omega_ie_e
+        } else {
+            state.q_eb.inverse_rotate(&omega_ie_e)
+        };
         Self {
             geodetic,
             q_nb,
@@ -107,6 +115,7 @@ impl FlightCondition {
             },
             air,
             omega_eb_b_radps: state.omega_b_radps - omega_ie_b,
+            omega_ie_b_radps: omega_ie_b,
             gravitation_b_mps2: g_b,
             gravitation_ned_mps2: q_nb.rotate(&g_b),
         }

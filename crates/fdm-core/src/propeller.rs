@@ -343,28 +343,32 @@ impl CoefficientTable {
     /// `(c_T, c_P)` at advance ratio `advance_ratio` [-]: linear interpolation, end values
     /// held outside the table.
     pub fn lookup(&self, advance_ratio: f64) -> (f64, f64) {
+        // Indices below are < n ≤ TABLE_CAPACITY, so the fixed-size arrays are indexed
+        // without bounds checks (and without a panic path).
         let n = self.len.min(TABLE_CAPACITY);
-        let js = self.j.get(..n).unwrap_or(&[]);
-        let cts = self.c_t.get(..n).unwrap_or(&[]);
-        let cps = self.c_p.get(..n).unwrap_or(&[]);
-        let (Some(&j0), Some(&jn)) = (js.first(), js.last()) else {
+        if n == 0 {
             return (0.0, 0.0);
-        };
-        let x = within(advance_ratio, j0, jn); // NaN → j0
+        }
+        let last = (n - 1).min(TABLE_CAPACITY - 1);
+        let x = within(advance_ratio, self.j[0], self.j[last]); // NaN → j[0]
+        if n < 2 {
+            return (self.c_t[0], self.c_p[0]);
+        }
+        // Interval [k, k + 1] holding x, k ≤ n − 2.
         let mut k = 0;
-        while k + 2 < n && js.get(k + 1).is_some_and(|&jk| x > jk) {
+        while k + 2 < n && x > self.j[(k + 1).min(TABLE_CAPACITY - 1)] {
             k += 1;
         }
-        let get = |s: &[f64], i: usize| s.get(i).copied().unwrap_or(0.0);
-        let (ja, jb) = (get(js, k), get(js, k + 1));
-        if n < 2 || jb <= ja {
-            return (get(cts, 0), get(cps, 0));
+        let k = k.min(TABLE_CAPACITY - 2);
+        let (ja, jb) = (self.j[k], self.j[k + 1]);
+        if jb <= ja {
+            return (self.c_t[0], self.c_p[0]);
         }
         // (x − ja)/(jb − ja) with the stored reciprocal; ja ≤ x ≤ jb, so w is in [0, 1] up
         // to rounding (NaN from an overflowing reciprocal of a subnormal gap → 0).
-        let w = within((x - ja) * get(&self.inv_gap, k), 0.0, 1.0);
-        let lerp = |s: &[f64]| get(s, k) + w * (get(s, k + 1) - get(s, k));
-        (lerp(cts), lerp(cps))
+        let w = within((x - ja) * self.inv_gap[k], 0.0, 1.0);
+        let lerp = |s: &[f64; TABLE_CAPACITY]| s[k] + w * (s[k + 1] - s[k]);
+        (lerp(&self.c_t), lerp(&self.c_p))
     }
 }
 
@@ -479,8 +483,10 @@ impl Propeller {
     }
 
     /// Diameter used in the equations: the parameter if positive and finite, else 0 \[m\].
+    #[inline(always)]
     fn diameter(&self) -> f64 {
-        if self.diameter_m > 0.0 && self.diameter_m.is_finite() {
+        // Positive and finite: 0 < D ≤ f64::MAX (false for NaN).
+        if self.diameter_m > 0.0 && self.diameter_m <= f64::MAX {
             self.diameter_m
         } else {
             0.0
@@ -531,8 +537,26 @@ impl Propeller {
         density_kgpm3: f64,
         speed_of_sound_mps: f64,
     ) -> RotorLoads {
-        let n = clamp_or_zero(n_revps, 0.0, MAX_SPEED_REVPS);
-        let rho = clamp_or_zero(density_kgpm3, 0.0, MAX_DENSITY_KGPM3);
+        self.loads_in_range(
+            inflow,
+            speed_in_range(n_revps),
+            density_in_range(density_kgpm3),
+            speed_of_sound_mps,
+        )
+    }
+
+    /// [`Self::loads`] for a speed `n` already in `[0, MAX_SPEED_REVPS]` (by
+    /// [`speed_in_range`]) and a density `rho` already in `[0, MAX_DENSITY_KGPM3]` (by
+    /// [`density_in_range`]), so that a caller evaluating several propellers in the same
+    /// air limits the density once.
+    #[inline(always)]
+    pub(crate) fn loads_in_range(
+        &self,
+        inflow: &RotorInflow,
+        n: f64,
+        rho: f64,
+        speed_of_sound_mps: f64,
+    ) -> RotorLoads {
         let lim = |x: f64| clamp_or_zero(x, -MAX_INFLOW_MPS, MAX_INFLOW_MPS);
         let v_air = Vector3::new(
             lim(inflow.v_air_r_mps.x),
@@ -543,7 +567,8 @@ impl Propeller {
         let v_axial = -v_air.x;
         let v_edge_r = Vector3::new(0.0, v_air.y, v_air.z);
         // Components are clamped to ±MAX_INFLOW_MPS, so the plain root cannot overflow.
-        let v_edge = sqrt(v_air.y * v_air.y + v_air.z * v_air.z);
+        let v_edge2 = v_air.y * v_air.y + v_air.z * v_air.z;
+        let v_edge = sqrt(v_edge2);
 
         let (thrust, torque) = self.thrust_torque(n, v_axial, rho, d);
         let thrust = finite_or_zero(thrust);
@@ -574,42 +599,51 @@ impl Propeller {
         };
 
         // Thrust-point offset towards the advancing side.
-        let k = clamp_or_zero(self.thrust_offset_gain, 0.0, f64::MAX);
-        let kv = k * v_edge;
-        let frac = if kv >= v_tip {
-            if kv > 0.0 {
-                1.0
-            } else {
-                0.0
-            }
-        } else {
-            kv / v_tip // v_tip > kv ≥ 0, so finite and in [0, 1)
-        };
-        let offset = if frac > 0.0 && v_edge > 0.0 {
-            let s = self.spin.sign();
-            // ê = v_edge_r / v_edge (through the reciprocal unless v_edge is subnormal,
-            // where it would overflow); |ê_y|, |ê_z| ≤ 1.
-            let (e_y, e_z) = if v_edge >= f64::MIN_POSITIVE {
-                let inv = 1.0 / v_edge;
-                (v_air.y * inv, v_air.z * inv)
-            } else {
-                (v_air.y / v_edge, v_air.z / v_edge)
-            };
+        let k = within(self.thrust_offset_gain, 0.0, f64::MAX); // NaN → 0
+        let s = self.spin.sign();
+        let offset = if v_tip >= 1.0 && k * k * v_edge2 < v_tip * v_tip {
+            // Below the cap (k v_edge < v_tip, compared squared):
+            // Δ ê = (k v_edge / v_tip)(v_edge_r / v_edge) D/2 = v_edge_r (k / v_tip) D/2, with
+            // neither the root nor a second division (k / v_tip ≤ k as v_tip ≥ 1, and
+            // |v_edge_r| k / v_tip < 1).
+            let g = k / v_tip * (0.5 * d);
             // r_adv = s (x_r × ê) = s (0, -ê_z, ê_y)
-            Vector3::new(0.0, -s * e_z, s * e_y) * (frac * 0.5 * d)
+            Vector3::new(0.0, -s * (v_air.z * g), s * (v_air.y * g))
         } else {
-            Vector3::zeros()
+            let kv = k * v_edge;
+            let frac = if kv >= v_tip {
+                if kv > 0.0 {
+                    1.0
+                } else {
+                    0.0
+                }
+            } else {
+                kv / v_tip // v_tip > kv ≥ 0, so finite and in [0, 1)
+            };
+            if frac > 0.0 && v_edge > 0.0 {
+                // ê = v_edge_r / v_edge (through the reciprocal unless v_edge is subnormal,
+                // where it would overflow); |ê_y|, |ê_z| ≤ 1.
+                let (e_y, e_z) = if v_edge >= f64::MIN_POSITIVE {
+                    let inv = 1.0 / v_edge;
+                    (v_air.y * inv, v_air.z * inv)
+                } else {
+                    (v_air.y / v_edge, v_air.z / v_edge)
+                };
+                Vector3::new(0.0, -s * e_z, s * e_y) * (frac * 0.5 * d)
+            } else {
+                Vector3::zeros()
+            }
         };
         // d × (F_T x_r) = F_T (0, d_z, -d_y)
         let offset_moment = Vector3::new(0.0, thrust * offset.z, -thrust * offset.y);
 
         // H-force along the edgewise air velocity.
-        let c_h = clamp_or_zero(self.h_force_coefficient, 0.0, f64::MAX);
+        let c_h = within(self.h_force_coefficient, 0.0, f64::MAX); // NaN → 0
         let h_scale = finite_or_zero(c_h * rho * n * d * d * d * FRAC_1_PI);
         let h_vec = v_edge_r * h_scale;
         let h_force = finite_or_zero(h_scale * v_edge);
 
-        let reaction = -self.spin.sign() * torque;
+        let reaction = -s * torque;
         RotorLoads {
             force_r_n: Vector3::new(thrust, 0.0, 0.0) + h_vec,
             moment_r_nm: Vector3::new(reaction, 0.0, 0.0) + offset_moment,
@@ -678,6 +712,18 @@ impl Propeller {
             }
         }
     }
+}
+
+/// Rotor speed limited to `[0, MAX_SPEED_REVPS]` [rev/s], NaN → 0.
+#[inline(always)]
+pub(crate) fn speed_in_range(n_revps: f64) -> f64 {
+    within(n_revps, 0.0, MAX_SPEED_REVPS) // NaN → the lower bound, 0
+}
+
+/// Air density limited to `[0, MAX_DENSITY_KGPM3]` [kg/m³], NaN → 0.
+#[inline(always)]
+pub(crate) fn density_in_range(density_kgpm3: f64) -> f64 {
+    within(density_kgpm3, 0.0, MAX_DENSITY_KGPM3) // NaN → the lower bound, 0
 }
 
 /// `x` limited to `[lo, hi]` (bounds not NaN, `lo ≤ hi`), NaN → 0 (never panics, unlike

@@ -261,15 +261,43 @@ pub fn derivative(
     omega_ie_e_radps: &Vector3<f64>,
 ) -> RigidBodyDerivative {
     let q = state.q_eb;
+    derivative_in_body_axes(
+        state,
+        mass,
+        &mass.inertia_ref_b(),
+        loads,
+        &q.inverse_rotate(gravitation_e_mps2),
+        &q.inverse_rotate(omega_ie_e_radps),
+    )
+}
+
+/// [`derivative`] with the inputs a caller may already hold in body axes: the inertia
+/// about the reference point `inertia_ref_b_kgm2` (= `mass.inertia_ref_b()`), the
+/// gravitation `gravitation_b_mps2` and the Earth rate `omega_ie_b_radps`.
+#[inline]
+pub(crate) fn derivative_in_body_axes(
+    state: &RigidBodyState,
+    mass: &MassProperties,
+    inertia_ref_b_kgm2: &Matrix3<f64>,
+    loads: &Loads,
+    gravitation_b_mps2: &Vector3<f64>,
+    omega_ie_b_radps: &Vector3<f64>,
+) -> RigidBodyDerivative {
+    let q = state.q_eb;
     let v = state.v_b_mps;
     let w = state.omega_b_radps;
     let m = mass.mass_kg;
     let c = mass.cg_b_m;
-    let g_b = q.inverse_rotate(gravitation_e_mps2);
-    let wie_b = q.inverse_rotate(omega_ie_e_radps);
-    let r_b = q.inverse_rotate(&state.pos_e_m);
-    let k = (w + wie_b).cross(&v) + wie_b.cross(&wie_b.cross(&r_b));
-    let i_o = mass.inertia_ref_b();
+    let g_b = *gravitation_b_mps2;
+    let wie_b = *omega_ie_b_radps;
+    // Transport and centripetal terms; on a non-rotating Earth only ω × v.
+    let k = if wie_b == Vector3::zeros() {
+        w.cross(&v)
+    } else {
+        let r_b = q.inverse_rotate(&state.pos_e_m);
+        (w + wie_b).cross(&v) + wie_b.cross(&wie_b.cross(&r_b))
+    };
+    let i_o = *inertia_ref_b_kgm2;
 
     let f = loads.force_b_n + m * g_b - m * k - m * w.cross(&w.cross(&c));
     let mo = loads.moment_b_nm + c.cross(&(m * g_b)) - w.cross(&(i_o * w)) - m * c.cross(&k);

@@ -101,34 +101,65 @@ fn sincos_near_quadrant(angle_rad: f64) -> (f64, f64) {
     }
 }
 
-/// `C J Cᵀ`, with the shortcut `J_t 1 + (J_s − J_t) x xᵀ` (x: first column of C) for an
-/// inertia that is axisymmetric about the rotor's x axis.
+/// Bit pattern of the 3 × 3 identity, column-major.
+const IDENTITY_BITS: [u64; 9] = {
+    let (one, zero) = (0x3ff0_0000_0000_0000, 0);
+    [one, zero, zero, zero, one, zero, zero, zero, one]
+};
+
+/// True when `m` is bit for bit the identity (a `-0.0` entry reads as not the identity,
+/// which only costs the general product). Compares the bits without branches.
 #[inline(always)]
-fn rotate_inertia(c: &Matrix3<f64>, j: &Matrix3<f64>) -> Matrix3<f64> {
-    let axisymmetric = j[(0, 1)] == 0.0
-        && j[(0, 2)] == 0.0
-        && j[(1, 2)] == 0.0
-        && j[(1, 0)] == 0.0
-        && j[(2, 0)] == 0.0
-        && j[(2, 1)] == 0.0
-        && j[(1, 1)] == j[(2, 2)];
-    if axisymmetric {
-        let (jt, d) = (j[(1, 1)], j[(0, 0)] - j[(1, 1)]);
-        let (x, y, z) = (c[(0, 0)], c[(1, 0)], c[(2, 0)]);
+fn is_identity(m: &Matrix3<f64>) -> bool {
+    let mut diff = 0;
+    for (x, b) in m.as_slice().iter().zip(IDENTITY_BITS) {
+        diff |= x.to_bits() ^ b;
+    }
+    diff == 0
+}
+
+/// True when `j` is `diag(J_s, J_t, J_t)` (axisymmetric about x): its off-diagonal
+/// entries are `+0.0` bit for bit (any other zero only costs the general product) and
+/// its last two diagonal entries are equal.
+#[inline(always)]
+fn is_axisymmetric(j: &Matrix3<f64>) -> bool {
+    let mut off = 0;
+    for (k, x) in j.as_slice().iter().enumerate() {
+        if k % 4 != 0 {
+            off |= x.to_bits();
+        }
+    }
+    off == 0 && j[(1, 1)] == j[(2, 2)]
+}
+
+/// `(C J Cᵀ, C J Cᵀ x)` with `x` the first column of C (the spin axis). For an inertia
+/// that is axisymmetric about the rotor's x axis these are `J_t 1 + (J_s − J_t) x xᵀ` and
+/// `J_s x`.
+#[inline(always)]
+fn rotate_inertia(c: &Matrix3<f64>, j: &Matrix3<f64>) -> (Matrix3<f64>, Vector3<f64>) {
+    let (x, y, z) = (c[(0, 0)], c[(1, 0)], c[(2, 0)]);
+    if is_axisymmetric(j) {
+        let (js, jt) = (j[(0, 0)], j[(1, 1)]);
+        let d = js - jt;
         let (xy, xz, yz) = (d * x * y, d * x * z, d * y * z);
-        Matrix3::new(
-            jt + d * x * x,
-            xy,
-            xz,
-            xy,
-            jt + d * y * y,
-            yz,
-            xz,
-            yz,
-            jt + d * z * z,
+        (
+            Matrix3::new(
+                jt + d * x * x,
+                xy,
+                xz,
+                xy,
+                jt + d * y * y,
+                yz,
+                xz,
+                yz,
+                jt + d * z * z,
+            ),
+            Vector3::new(js * x, js * y, js * z),
         )
     } else {
-        c * j * c.transpose()
+        let jb = c * j * c.transpose();
+        let jx = jb * Vector3::new(x, y, z);
+        (jb, jx)
     }
 }
 
@@ -145,6 +176,9 @@ pub struct RotorPose {
     pub hub_accel_b_mps2: Vector3<f64>,
     /// Inertia about the hub, body axes [kg·m²].
     pub inertia_b_kgm2: Matrix3<f64>,
+    /// `J_i x_r`: the angular momentum per unit spin rate, body axes [kg·m²]
+    /// (`J_s x_r` for an axisymmetric rotor).
+    pub spin_inertia_b_kgm2: Vector3<f64>,
 }
 
 impl RotorBody {
@@ -152,7 +186,7 @@ impl RotorBody {
     #[inline(always)]
     pub fn pose(&self, m: &RotorMotion) -> RotorPose {
         let r = axis_rotation(&self.tilt_axis_b, m.tilt_rad);
-        let c_br = if self.c_br0 == Matrix3::identity() {
+        let c_br = if is_identity(&self.c_br0) {
             r
         } else {
             r * self.c_br0
@@ -165,12 +199,14 @@ impl RotorBody {
             let at = self.tilt_axis_b * m.tilt_accel_radps2;
             (wt.cross(&l), at.cross(&l) + wt.cross(&wt.cross(&l)))
         };
+        let (inertia_b, spin_inertia_b) = rotate_inertia(&c_br, &self.inertia_r_kgm2);
         RotorPose {
             c_br,
             hub_b_m: self.pivot_b_m + l,
             hub_rate_b_mps: rate,
             hub_accel_b_mps2: accel,
-            inertia_b_kgm2: rotate_inertia(&c_br, &self.inertia_r_kgm2),
+            inertia_b_kgm2: inertia_b,
+            spin_inertia_b_kgm2: spin_inertia_b,
         }
     }
 }
@@ -180,6 +216,9 @@ impl RotorBody {
 pub struct CoupledBody {
     /// Mass properties of the whole vehicle at this configuration.
     pub mass: MassProperties,
+    /// Whole-vehicle inertia about the reference point, body axes [kg·m²]
+    /// (`mass.inertia_ref_b()`, as summed).
+    pub inertia_ref_b_kgm2: Matrix3<f64>,
     /// The internal-motion loads `F_int`, `M_int` to add to the external loads.
     pub internal_loads: Loads,
     /// Internal linear momentum `Σ m_i ṗ_i`, body axes [kg·m/s].
@@ -258,25 +297,29 @@ impl Coupler {
     }
 
     /// Adds one rotor at its motion; `ps` must be `rb.pose(mo)`.
+    ///
+    /// `J ω_rel = J ω_t + (J x_r) Ω`, so a rotor whose tilt is still adds only its spin
+    /// terms `(J x_r) Ω` and `(J x_r) Ω̇`.
     #[inline(always)]
     pub fn add(&mut self, rb: &RotorBody, mo: &RotorMotion, ps: &RotorPose) {
-        let w = self.w;
         let mi = rb.mass_kg;
         let p = ps.hub_b_m;
-        let pd = ps.hub_rate_b_mps;
-        let pdd = ps.hub_accel_b_mps2;
-        let j = ps.inertia_b_kgm2;
-        let x_r = ps.c_br.column(0).into_owned();
-        let wt = rb.tilt_axis_b * mo.tilt_rate_radps;
-        let w_rel = wt + x_r * mo.spin_radps;
+        let jx = ps.spin_inertia_b_kgm2;
 
         self.m += mi;
         self.mc += p * mi;
-        self.i_o += j + parallel_axis(&p, mi);
-        self.h += j * w_rel;
-        let mut w_rel_dot = x_r * mo.spin_accel_radps2;
+        self.i_o += ps.inertia_b_kgm2 + parallel_axis(&p, mi);
+        self.h += jx * mo.spin_radps;
+        self.h_dot += jx * mo.spin_accel_radps2;
         // Terms of a tilting assembly (all zero while the tilt is still).
         if mo.tilt_rate_radps != 0.0 || mo.tilt_accel_radps2 != 0.0 {
+            let w = self.w;
+            let pd = ps.hub_rate_b_mps;
+            let pdd = ps.hub_accel_b_mps2;
+            let j = ps.inertia_b_kgm2;
+            let x_r = ps.c_br.column(0).into_owned();
+            let wt = rb.tilt_axis_b * mo.tilt_rate_radps;
+            let w_rel = wt + x_r * mo.spin_radps;
             let wtx = wt.cross_matrix();
             let j_dot = wtx * j - j * wtx;
             self.i_o_dot += j_dot
@@ -286,11 +329,11 @@ impl Coupler {
                     * mi;
             self.f_int -= (pdd + 2.0 * w.cross(&pd)) * mi;
             self.p_int += pd * mi;
-            self.h += p.cross(&pd) * mi;
-            w_rel_dot += rb.tilt_axis_b * mo.tilt_accel_radps2 + wt.cross(&x_r) * mo.spin_radps;
-            self.h_dot += p.cross(&pdd) * mi + j_dot * w_rel;
+            self.h += p.cross(&pd) * mi + j * wt;
+            let w_rel_dot_tilt =
+                rb.tilt_axis_b * mo.tilt_accel_radps2 + wt.cross(&x_r) * mo.spin_radps;
+            self.h_dot += p.cross(&pdd) * mi + j_dot * w_rel + j * w_rel_dot_tilt;
         }
-        self.h_dot += j * w_rel_dot;
     }
 
     /// The whole-vehicle mass properties and internal loads.
@@ -311,6 +354,7 @@ impl Coupler {
                 cg_b_m: c,
                 inertia_cg_b_kgm2: i_cg,
             },
+            inertia_ref_b_kgm2: self.i_o,
             internal_loads: Loads {
                 force_b_n: self.f_int,
                 moment_b_nm: m_int,
@@ -391,5 +435,112 @@ mod tests {
             2.5 + 10.0 * (d1.x * d1.x + d1.y * d1.y) + 0.01 + 2.0 * (d2.x * d2.x + d2.y * d2.y);
         assert!((cb.mass.inertia_cg_b_kgm2[(2, 2)] - izz).abs() < 1e-12);
         assert!(cb.internal_loads.force_b_n.norm() == 0.0);
+    }
+
+    /// Random rotor assemblies with axisymmetric inertia, evaluated twice: as given (the
+    /// axisymmetric and identity shortcuts of `pose` and `Coupler::add`) and with the same
+    /// matrices written so that the shortcuts do not apply (inertia turned about the spin
+    /// axis, which leaves it unchanged up to rounding; `C_br0 = R C_br0'` with a `-0.0`
+    /// entry), so the general products run. Both must agree to rounding, and the internal
+    /// loads must match finite differences of the momenta along the motion (module header:
+    /// `F_int = -Σ m_i (p̈_i + 2 ω × ṗ_i)`, `M_int = -(İ_O ω + ḣ + ω × h)`).
+    #[test]
+    fn shortcuts_agree_with_the_general_products_and_with_finite_differences() {
+        use crate::quaternion::Quaternion;
+        let mut rng = crate::random::Pcg32::new(17, 3);
+        let mut u = |lo: f64, hi: f64| lo + (hi - lo) * rng.uniform();
+        let airframe = MassProperties {
+            mass_kg: 12.0,
+            cg_b_m: Vector3::new(0.05, -0.01, 0.02),
+            inertia_cg_b_kgm2: Matrix3::new(1.1, 0.02, -0.05, 0.02, 1.6, 0.01, -0.05, 0.01, 2.3),
+        };
+        let mut worst: f64 = 0.0;
+        for case in 0..200 {
+            let unit = |v: Vector3<f64>| v / v.norm();
+            let axis = unit(Vector3::new(u(-1.0, 1.0), u(-1.0, 1.0), u(-1.0, 1.0)));
+            let (js, jt) = (u(0.001, 0.02), u(0.001, 0.02));
+            let c0 = if case % 2 == 0 {
+                Matrix3::identity()
+            } else {
+                Quaternion::from_axis_angle(
+                    &unit(Vector3::new(u(-1.0, 1.0), u(-1.0, 1.0), u(-1.0, 1.0))),
+                    u(-3.0, 3.0),
+                )
+                .to_dcm()
+            };
+            let rb = RotorBody {
+                mass_kg: u(0.2, 3.0),
+                inertia_r_kgm2: Matrix3::from_diagonal(&Vector3::new(js, jt, jt)),
+                pivot_b_m: Vector3::new(u(-1.0, 1.0), u(-1.0, 1.0), u(-0.3, 0.3)),
+                pylon_r_m: Vector3::new(u(-0.3, 0.3), u(-0.1, 0.1), u(-0.1, 0.1)),
+                tilt_axis_b: axis,
+                c_br0: c0,
+            };
+            let spin = Quaternion::from_axis_angle(&Vector3::x(), u(-3.0, 3.0)).to_dcm();
+            let mut c0_general = c0;
+            if c0_general[(1, 0)] == 0.0 {
+                c0_general[(1, 0)] = -0.0;
+            }
+            let general = RotorBody {
+                inertia_r_kgm2: spin * rb.inertia_r_kgm2 * spin.transpose(),
+                c_br0: c0_general,
+                ..rb
+            };
+            let still = case % 3 == 0;
+            let mo = RotorMotion {
+                tilt_rad: u(-0.5, 2.0),
+                tilt_rate_radps: if still { 0.0 } else { u(-1.0, 1.0) },
+                tilt_accel_radps2: if still { 0.0 } else { u(-3.0, 3.0) },
+                spin_radps: u(-700.0, 700.0),
+                spin_accel_radps2: u(-300.0, 300.0),
+            };
+            let w = Vector3::new(u(-1.0, 1.0), u(-1.0, 1.0), u(-1.0, 1.0));
+            let at =
+                |b: &RotorBody, m: &RotorMotion| couple(&airframe, &[*b], &[*m], &[b.pose(m)], &w);
+            let (a, g) = (at(&rb, &mo), at(&general, &mo));
+            let rel = |x: Vector3<f64>, y: Vector3<f64>| {
+                (x - y).norm() / x.norm().max(y.norm()).max(1e-300)
+            };
+            worst = worst
+                .max(rel(
+                    a.internal_angular_momentum_b,
+                    g.internal_angular_momentum_b,
+                ))
+                .max(rel(
+                    a.internal_loads.moment_b_nm,
+                    g.internal_loads.moment_b_nm,
+                ))
+                .max(rel(a.internal_loads.force_b_n, g.internal_loads.force_b_n))
+                .max(
+                    (a.mass.inertia_cg_b_kgm2 - g.mass.inertia_cg_b_kgm2).norm()
+                        / a.mass.inertia_cg_b_kgm2.norm(),
+                );
+            // Finite differences of h and I_O along the motion, in body axes.
+            let eps = 1e-5;
+            let shifted = |t: f64| RotorMotion {
+                tilt_rad: mo.tilt_rad + mo.tilt_rate_radps * t + 0.5 * mo.tilt_accel_radps2 * t * t,
+                tilt_rate_radps: mo.tilt_rate_radps + mo.tilt_accel_radps2 * t,
+                spin_radps: mo.spin_radps + mo.spin_accel_radps2 * t,
+                ..mo
+            };
+            let (ap, am) = (at(&general, &shifted(eps)), at(&general, &shifted(-eps)));
+            let h_dot =
+                (ap.internal_angular_momentum_b - am.internal_angular_momentum_b) / (2.0 * eps);
+            let i_o = |c: &CoupledBody| c.mass.inertia_ref_b();
+            let i_o_dot = (i_o(&ap) - i_o(&am)) / (2.0 * eps);
+            let h = g.internal_angular_momentum_b;
+            let m_expected = -(i_o_dot * w + h_dot + w.cross(&h));
+            let scale = m_expected.norm().max(1e-3);
+            assert!(
+                (g.internal_loads.moment_b_nm - m_expected).norm() < 1e-6 * scale,
+                "case {case}: {} vs {}",
+                g.internal_loads.moment_b_nm,
+                m_expected
+            );
+        }
+        assert!(
+            worst < 1e-12,
+            "shortcuts and general products differ by {worst:e}"
+        );
     }
 }

@@ -25,7 +25,7 @@ use crate::bounds::at_least;
 use crate::flight_condition::{Environment, FlightCondition};
 use crate::landing_gear::{GearBodyState, GearInputs, GearOutput, LandingGear};
 use crate::motor::{Motor, MotorHealth};
-use crate::propeller::{Propeller, RotorInflow, RotorLoads};
+use crate::propeller::{density_in_range, speed_in_range, Propeller, RotorInflow, RotorLoads};
 use crate::rigid_body::{self, Loads, MassProperties, RigidBodyState};
 use crate::rotor_coupling::{Coupler, RotorBody, RotorMotion};
 use core::f64::consts::PI;
@@ -292,16 +292,17 @@ impl TiltRotor {
         let mut tilt_rate = [0.0; MAX_ROTORS];
         let mut props = Loads::default();
         let w_air = fc.omega_eb_b_radps;
+        let rho = density_in_range(fc.air.density_kgpm3);
         for (i, unit) in self.rotors.iter().enumerate().take(nr) {
             let (motion, n_dot) = self.rotor_motion(i, &s, cmd, faults);
             let ps = unit.body.pose(&motion);
             coupler.add(&unit.body, &motion, &ps);
             let v_hub_b = fc.v_air_b_mps + w_air.cross(&ps.hub_b_m) + ps.hub_rate_b_mps;
             let v_hub_r = ps.c_br.transpose() * v_hub_b;
-            let l = unit.propeller.loads(
+            let l = unit.propeller.loads_in_range(
                 &RotorInflow::from_hub_velocity(v_hub_r),
-                s.rotor_speed_revps[i],
-                fc.air.density_kgpm3,
+                speed_in_range(s.rotor_speed_revps[i]),
+                rho,
                 fc.air.speed_of_sound_mps,
             );
             let f_b = ps.c_br * l.force_r_n;
@@ -348,13 +349,13 @@ impl TiltRotor {
         };
         let external = aero_loads + props + gear_loads;
         let total = external + coupled.internal_loads;
-        let g_e = s.body.q_eb.rotate(&fc.gravitation_b_mps2);
-        let d = rigid_body::derivative(
+        let d = rigid_body::derivative_in_body_axes(
             &s.body,
             &coupled.mass,
+            &coupled.inertia_ref_b_kgm2,
             &total,
-            &g_e,
-            &env.earth.omega_ie_e(),
+            &fc.gravitation_b_mps2,
+            &fc.omega_ie_b_radps,
         );
 
         // Derivative vector (the rotor entries are already in place).
