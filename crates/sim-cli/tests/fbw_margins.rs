@@ -2,7 +2,8 @@
 //! the 45° conversion point and in cruise, by frequency sweep of the loop broken at the
 //! moment request of each axis and at a rotor-speed command (sim_cli::loop_margins;
 //! sensors with their rates, delays and quantization, without noise): at least the
-//! 30° / 6 dB minimum of METHODS §3.3 everywhere.
+//! 30° / 6 dB minimum of METHODS §3.3 everywhere; and the 6-rotor UAM vehicle's loops in
+//! hover with its own FBW data.
 use sim_cli::loop_margins::{sweep, BreakPoint, SweepOptions};
 use sim_cli::scenario_file::Scenario;
 use std::path::Path;
@@ -23,10 +24,13 @@ fn scenario(initial: &str, mode: &str) -> Scenario {
 }
 
 fn check(condition: &str, initial: &str, mode: &str, points: &[&str]) {
-    let s = scenario(initial, mode);
+    check_scenario(condition, &scenario(initial, mode), mode, points);
+}
+
+fn check_scenario(condition: &str, s: &Scenario, mode: &str, points: &[&str]) {
     for name in points {
         let point = BreakPoint::parse(name).unwrap();
-        let r = sweep(&s, point, &SweepOptions::default()).unwrap();
+        let r = sweep(s, point, &SweepOptions::default()).unwrap();
         let m = r.margins();
         eprintln!(
             "{condition:>10} {mode:>8} {name:>6}: phase margin {:.1}° at {:.2} rad/s, gain margin {:.1} dB at {:.1} rad/s, lower {:.1} dB",
@@ -64,6 +68,14 @@ fn conversion_and_cruise_loops_have_the_required_margins() {
         &["roll", "pitch", "yaw"],
     );
     check("cruise", CRUISE, "attitude", &["roll", "pitch", "yaw"]);
+}
+
+#[test]
+fn the_uam_vehicle_hover_loops_have_the_required_margins() {
+    // The UAM vehicle's own [fbw] data (assets/aircraft/uam_6rotor.toml).
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenarios");
+    let s = Scenario::load(&dir.join("uam_fbw_hover_margins.toml")).unwrap();
+    check_scenario("UAM hover", &s, "attitude", &["roll", "pitch", "yaw"]);
 }
 
 #[test]
