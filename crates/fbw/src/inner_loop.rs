@@ -214,6 +214,8 @@ pub struct InnerLoop {
     alpha_trim_rad: f64,
     airspeed_mps: f64,
     saturated: [bool; 3],
+    /// The last allocation stopped short of convergence.
+    allocation_unconverged: bool,
     /// On-board estimate of the rotor speeds \[rev/s\] and its gain `1 − e^{−Δt/τ_m}`.
     speed_est_revps: [f64; MAX_ENGINES],
     speed_est_gain: f64,
@@ -361,6 +363,7 @@ impl InnerLoop {
             alpha_trim_rad: f64::NAN,
             airspeed_mps: 0.0,
             saturated: [false; 3],
+            allocation_unconverged: false,
             speed_est_revps: [0.0; MAX_ENGINES],
             speed_est_gain: if a.motor_lag_s > 0.0 {
                 1.0 - libm::exp(-dt_s / a.motor_lag_s)
@@ -415,6 +418,7 @@ impl InnerLoop {
         );
         self.airspeed_mps = finite_or(airspeed_mps, 0.0).max(0.0);
         self.saturated = [false; 3];
+        self.allocation_unconverged = false;
         self.alpha_trim_rad = f64::NAN;
         self.allocator.reset();
         let v = self.virtual_controls(&self.limits.position);
@@ -477,6 +481,7 @@ impl InnerLoop {
         }
         let sat = self.saturated;
         let omega = &input.omega_b_radps;
+        self.rate.hold_observer(self.allocation_unconverged);
         let (rate, attitude_ref, attitude_valid) = match input.mode {
             InnerMode::Attitude => {
                 if self.mode != InnerMode::Attitude {
@@ -611,6 +616,7 @@ impl InnerLoop {
             out = self.allocate_at(&request, &v_lin, &u_lin);
         }
         self.limits.position = out.command;
+        self.allocation_unconverged = out.status != AllocationStatus::Converged;
         let achieved = v_lin + self.b * (out.command - u_lin);
         let mut saturated = [false; 3];
         for k in 0..3 {

@@ -106,6 +106,9 @@ pub struct RateLevel {
     /// `e^{−Δt/τ_a}` and `1 − e^{−ω_d Δt}` per axis (module header).
     lag_decay: f64,
     observer_gain: [f64; 3],
+    /// The observer's estimate is held this step (the caller's actuators did not deliver
+    /// what was asked; module header).
+    observer_hold: bool,
     dt_s: f64,
 }
 
@@ -153,6 +156,7 @@ impl RateLevel {
             disturbance: [DisturbanceAxis::cleared(); 3],
             lag_decay,
             observer_gain,
+            observer_hold: false,
             dt_s,
         })
     }
@@ -258,7 +262,7 @@ impl RateLevel {
             return 0.0;
         };
         let accel_model = s.accel_model_radps2;
-        if s.last_rate_radps.is_finite() && !saturated {
+        if s.last_rate_radps.is_finite() && !saturated && !self.observer_hold {
             let measured = (w - s.last_rate_radps) / self.dt_s;
             let residual = measured - 0.5 * (accel_model + s.last_accel_model_radps2);
             let next = s.estimate_radps2 + gain * (residual - s.estimate_radps2);
@@ -267,6 +271,13 @@ impl RateLevel {
         s.last_rate_radps = w;
         s.last_accel_model_radps2 = accel_model;
         s.estimate_radps2
+    }
+
+    /// Holds the disturbance observers' estimates on the next steps while `hold` (the
+    /// allocation did not converge: the actuators may not deliver the command the
+    /// observer models).
+    pub fn hold_observer(&mut self, hold: bool) {
+        self.observer_hold = hold;
     }
 
     /// Keeps the rate-command reference models at `rate_radps` (bumpless hand-over from

@@ -6,7 +6,7 @@
 //! - P and the observer: no steady error against a constant `d`;
 //! - PI, no observer: against a ramp `d = ḋ t` the error tends to `ḋ/K_i`;
 //! - PI and the observer: no steady error against the ramp;
-//! - the observer's estimate converges to the disturbance.
+//! - the observer's estimate converges to the disturbance, and stays while held.
 use fbw::rate_level::{RateLevel, RateLevelParams};
 use fbw::reference_model::ReferenceModelParams;
 use nalgebra::{Matrix3, Vector3};
@@ -108,4 +108,18 @@ fn an_invalid_rate_clears_the_estimate() {
     );
     assert_eq!(out.disturbance_radps2[0], 0.0);
     assert!(out.accel_cmd_radps2.iter().all(|v| v.is_finite()));
+}
+
+#[test]
+fn a_held_observer_keeps_its_estimate() {
+    // Converged on 0.8, then held while the disturbance doubles: the estimate stays; once
+    // released it moves on to the new disturbance.
+    let mut l = level(0.0, 3.0);
+    let (_, before) = fly(&mut l, 10.0, |_| 0.8);
+    l.hold_observer(true);
+    let (_, held) = fly(&mut l, 2.0, |_| 1.6);
+    assert_eq!(held, before);
+    l.hold_observer(false);
+    let (_, released) = fly(&mut l, 10.0, |_| 1.6);
+    assert!((released - 1.6).abs() < 1e-2, "estimate {released}");
 }

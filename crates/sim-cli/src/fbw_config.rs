@@ -16,10 +16,10 @@
 //! rate_natural_frequency_radps = [20.0, 20.0, 16.0]  # rate reference models (ζ below)
 //! rate_damping_ratio = 1.0
 //! rate_kp_per_s = [12.0, 10.0, 8.0]             # PI on the rate error
-//! rate_ki_per_s2 = [35.0, 20.0, 12.0]
+//! rate_ki_per_s2 = [20.0, 20.0, 8.0]
 //! rate_integrator_limit_degps2 = [120.0, 120.0, 120.0]
 //! actuator_lag_s = 0.05                         # lag the feed-forward anticipates
-//! rate_disturbance_bandwidth_radps = [0.0, 0.0, 0.0]  # disturbance observer (0: off)
+//! rate_disturbance_bandwidth_radps = [3.0, 3.0, 3.0]  # disturbance observer (0: off)
 //! attitude_limit_deg = [30.0, 25.0]             # full stick in attitude mode (Φ, Θ)
 //! attitude_natural_frequency_radps = 8.4        # rise ≈ 3.36 / ω_n = 0.4 s, ζ = 1
 //! attitude_kp_per_s = [1.5, 2.5]              # phase margins: `tiltsim margins`
@@ -139,10 +139,10 @@ impl Default for FbwFile {
             rate_natural_frequency_radps: [20.0, 20.0, 16.0],
             rate_damping_ratio: 1.0,
             rate_kp_per_s: [12.0, 10.0, 8.0],
-            rate_ki_per_s2: [35.0, 20.0, 12.0],
+            rate_ki_per_s2: [20.0, 20.0, 8.0],
             rate_integrator_limit_degps2: [120.0, 120.0, 120.0],
             actuator_lag_s: 0.05,
-            rate_disturbance_bandwidth_radps: [0.0; 3],
+            rate_disturbance_bandwidth_radps: [3.0; 3],
             attitude_limit_deg: [30.0, 25.0],
             attitude_natural_frequency_radps: 8.4,
             attitude_kp_per_s: [1.5, 2.5],

@@ -55,23 +55,9 @@ fn hover_rate_steps_meet_the_rate_requirements_on_all_three_axes() {
         );
         assert!(m.rise_s < 0.25, "{signal} rise {}", m.rise_s);
         assert!(m.overshoot < 0.05, "{signal} overshoot {}", m.overshoot);
-        if channel == "roll" {
-            // The roll rate settles inside 5 % at 0.3 s but sags towards the band's edge
-            // as the bank builds the side-slip (the dihedral-like rotor moment L_v): it
-            // is bounded at 7 %, short of the 5 % settling requirement.
-            let t = col(&o, "time");
-            let p = col(&o, signal);
-            for k in (0..t.len()).filter(|&k| t[k] > 1.3 && t[k] <= 2.5) {
-                assert!(
-                    (p[k] / amplitude - 1.0).abs() < 0.07,
-                    "p {} at {}",
-                    p[k],
-                    t[k]
-                );
-            }
-        } else {
-            assert!(m.settling_s <= 1.0, "{signal} settling {}", m.settling_s);
-        }
+        // The rate level's disturbance observer holds the roll rate inside the band as
+        // the bank builds side-slip (the dihedral-like rotor moment).
+        assert!(m.settling_s <= 1.0, "{signal} settling {}", m.settling_s);
     }
 }
 
