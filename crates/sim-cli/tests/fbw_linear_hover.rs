@@ -4,8 +4,9 @@
 //! sensor noise on: roll and pitch rate steps against METHODS §3.3 (rise < 0.25 s,
 //! overshoot < 5 %, settling ≤ 1 s), attitude steps rising in about 0.4 s.
 //!
-//! Not yaw: a yaw-rate step on the stitched hover plant overshoots by 53 % at 12 °/s and
-//! 22 % at 3 °/s (rise 0.05 s), where the nonlinear model gives 1.6 % — a difference of
+//! Not yaw: a yaw-rate step on the stitched hover plant overshoots by 39 % at 12 °/s and
+//! 13 % at 3 °/s (53 % and 22 % before the rate level's disturbance observer), where the
+//! nonlinear model gives 1.7 % — a difference of
 //! the yaw channel in closed loop that the open-loop anchor checks of tests/stitch.rs do
 //! not show, not yet explained (README, "Fly-by-wire: inner loops in SIL").
 use sim_cli::aircraft_file::Aircraft;
