@@ -9,10 +9,8 @@
 //! request:        v = (M_req, X_req, Z_req)
 //! allocation:     B = ∂v/∂u and v₀ at the last commands u₀ (VehicleModel::evaluate),
 //!                 WLS on  B u ≈ v − v₀ + B u₀  within position and rate limits;
-//!                 with `linearization_passes` > 1 again at the result u₁ (B, v₁ at
-//!                 u₁, the same limits around u₀), and so on; with `motor_lag_s` > 0
-//!                 the rotor speeds of the first linearization are the on-board
-//!                 estimate `n̂ ← n̂ + (1 − e^{−Δt/τ_m}) (n_cmd − n̂)` instead of the
+//!                 with `motor_lag_s` > 0 the rotor speeds of u₀ in B and v₀ are
+//!                 the on-board estimate `n̂ ← n̂ + (1 − e^{−Δt/τ_m}) (n_cmd − n̂)` instead of the
 //!                 commands (commands that jump between the speed limits would
 //!                 otherwise be taken for the speeds the motors run at),
 //!                 preferred tilts and speeds from the caller (speeds at u₀ when NaN),
@@ -72,9 +70,6 @@ pub struct AllocationParams {
     pub gamma: f64,
     /// Iteration cap of the active-set solver.
     pub max_iterations: u16,
-    /// Allocations per step, each on the model linearized at the result of the one
-    /// before (1: linearized at the last step's commands only; module header).
-    pub linearization_passes: u8,
     /// Motor lag of the on-board speed estimate \[s\]: the model is linearized at the
     /// speeds the motors reach through this lag from the commands (0: at the commands;
     /// module header).
@@ -331,13 +326,6 @@ impl InnerLoop {
         }
         let a = params.allocation;
         non_negative("allocation.motor_lag_s", a.motor_lag_s)?;
-        if a.linearization_passes == 0 {
-            return Err(FbwError::InvalidParameter {
-                parameter: "allocation.linearization_passes",
-                value: 0.0,
-                reason: "must be at least 1",
-            });
-        }
         let mut settings = WlsSettings::<VIRTUAL_CONTROLS, ACTUATORS>::uniform(a.gamma);
         settings.max_iterations = a.max_iterations;
         for (k, w) in a.virtual_weights.iter().enumerate() {
@@ -440,25 +428,6 @@ impl InnerLoop {
         self.params
             .vehicle
             .evaluate(&self.operating_point(u), &mut b)
-    }
-
-    /// The on-board model at `u`: its virtual controls, with `self.b` set to `∂v/∂u`.
-    fn linearize_at(&mut self, u: &ActuatorVector) -> VirtualControls {
-        let op = self.operating_point(u);
-        self.params.vehicle.evaluate(&op, &mut self.b)
-    }
-
-    /// One allocation of `request` on the model linearized at `u_lin` (virtual controls
-    /// `v_lin`, effectiveness `self.b`), within the limits around the last commands.
-    fn allocate_at(
-        &mut self,
-        request: &VirtualControls,
-        v_lin: &VirtualControls,
-        u_lin: &ActuatorVector,
-    ) -> Allocation<VIRTUAL_CONTROLS, ACTUATORS> {
-        let affine: SVector<f64, VIRTUAL_CONTROLS> = request - v_lin + self.b * u_lin;
-        self.allocator
-            .allocate(&self.b, &affine, &self.limits, self.dt_s)
     }
 
     fn operating_point(&self, u: &ActuatorVector) -> OperatingPoint {
@@ -599,22 +568,20 @@ impl InnerLoop {
                 0.0
             };
         }
-        // Successive linearization: every pass allocates from the last step's commands
-        // (the origin of the rate limits) on the model linearized at the previous pass'
-        // result.
+        // Linearized at the last step's commands, the rotor speeds replaced by their
+        // estimate through the motor lag; the rate limits stay around the commands.
         let mut u_lin = u0;
         for i in 0..MAX_ENGINES {
             let n = &mut self.speed_est_revps[i];
             *n = finite_or(*n + self.speed_est_gain * (u0[i] - *n), u0[i]);
             u_lin[i] = *n;
         }
-        let mut v_lin = self.linearize_at(&u_lin);
-        let mut out = self.allocate_at(&request, &v_lin, &u_lin);
-        for _ in 1..self.params.allocation.linearization_passes {
-            u_lin = out.command;
-            v_lin = self.linearize_at(&u_lin);
-            out = self.allocate_at(&request, &v_lin, &u_lin);
-        }
+        let op = self.operating_point(&u_lin);
+        let v_lin = self.params.vehicle.evaluate(&op, &mut self.b);
+        let affine: SVector<f64, VIRTUAL_CONTROLS> = request - v_lin + self.b * u_lin;
+        let out: Allocation<VIRTUAL_CONTROLS, ACTUATORS> =
+            self.allocator
+                .allocate(&self.b, &affine, &self.limits, self.dt_s);
         self.limits.position = out.command;
         self.allocation_unconverged = out.status != AllocationStatus::Converged;
         let achieved = v_lin + self.b * (out.command - u_lin);

@@ -27,8 +27,9 @@
 //! acceleration `â` is averaged over the same step), and subtracts it from the command:
 //! the error against a constant `d` vanishes without the integrator, against a ramp it
 //! is constant and the integrator removes it. The estimate is clamped to the integrator
-//! limit, frozen with the integrator on a saturated axis, and cleared on an axis whose
-//! rate is invalid.
+//! limit, frozen with the integrator on a saturated axis and while the caller reports
+//! that its allocation did not converge ([`RateLevel::hold_observer`]), and cleared on an
+//! axis whose rate is invalid.
 //!
 //! The integral is clamped to `±integrator_limit_radps2` and frozen on an axis the
 //! allocator reports saturated (anti-windup). A non-finite measured rate on an axis is
@@ -93,6 +94,33 @@ impl DisturbanceAxis {
             last_rate_radps: f64::NAN,
             ..Self::default()
         }
+    }
+
+    /// One step with the measured rate (`None`: invalid) and the gain `1 − e^{−ω_d Δt}`;
+    /// returns the estimate to compensate, clamped to `±limit`, not updated while
+    /// `hold` (module header).
+    fn observe(
+        &mut self,
+        rate_radps: Option<f64>,
+        gain: f64,
+        limit: f64,
+        hold: bool,
+        dt_s: f64,
+    ) -> f64 {
+        let Some(w) = rate_radps.filter(|_| gain > 0.0) else {
+            *self = Self::cleared();
+            return 0.0;
+        };
+        if self.last_rate_radps.is_finite() && !hold {
+            let measured = (w - self.last_rate_radps) / dt_s;
+            let residual =
+                measured - 0.5 * (self.accel_model_radps2 + self.last_accel_model_radps2);
+            let next = self.estimate_radps2 + gain * (residual - self.estimate_radps2);
+            self.estimate_radps2 = finite_or(next, 0.0).max(-limit).min(limit);
+        }
+        self.last_rate_radps = w;
+        self.last_accel_model_radps2 = self.accel_model_radps2;
+        self.estimate_radps2
     }
 }
 
@@ -210,7 +238,7 @@ impl RateLevel {
         omega_b_radps: &Vector3<f64>,
         saturated: &[bool; 3],
     ) -> RateOutput {
-        let p = self.params;
+        let p = &self.params;
         let mut alpha = Vector3::zeros();
         let mut valid = [true; 3];
         let mut omega = Vector3::zeros();
@@ -230,11 +258,17 @@ impl RateLevel {
                 + p.actuator_lag_s * finite_or(jerk_ref_radps3[i], 0.0)
                 + p.kp_per_s[i] * e
                 + self.integral[i];
-            disturbance[i] = self.observe(i, valid[i].then_some(w), saturated[i]);
+            let axis = &mut self.disturbance[i];
+            disturbance[i] = axis.observe(
+                valid[i].then_some(w),
+                self.observer_gain[i],
+                p.integrator_limit_radps2[i],
+                saturated[i] || self.observer_hold,
+                self.dt_s,
+            );
             alpha[i] = command - disturbance[i];
-            self.disturbance[i].accel_model_radps2 = self.lag_decay
-                * self.disturbance[i].accel_model_radps2
-                + (1.0 - self.lag_decay) * alpha[i];
+            axis.accel_model_radps2 =
+                self.lag_decay * axis.accel_model_radps2 + (1.0 - self.lag_decay) * alpha[i];
         }
         let j = p.inertia_kgm2;
         let moment = j * alpha + omega.cross(&(j * omega));
@@ -249,28 +283,6 @@ impl RateLevel {
             rate_valid: valid,
             disturbance_radps2: disturbance,
         }
-    }
-
-    /// One step of the disturbance observer of axis `i` with the measured rate (`None`:
-    /// invalid); returns the estimate to compensate (module header).
-    fn observe(&mut self, i: usize, rate_radps: Option<f64>, saturated: bool) -> f64 {
-        let gain = self.observer_gain[i];
-        let lim = self.params.integrator_limit_radps2[i];
-        let s = &mut self.disturbance[i];
-        let Some(w) = rate_radps.filter(|_| gain > 0.0) else {
-            *s = DisturbanceAxis::cleared();
-            return 0.0;
-        };
-        let accel_model = s.accel_model_radps2;
-        if s.last_rate_radps.is_finite() && !saturated && !self.observer_hold {
-            let measured = (w - s.last_rate_radps) / self.dt_s;
-            let residual = measured - 0.5 * (accel_model + s.last_accel_model_radps2);
-            let next = s.estimate_radps2 + gain * (residual - s.estimate_radps2);
-            s.estimate_radps2 = finite_or(next, 0.0).max(-lim).min(lim);
-        }
-        s.last_rate_radps = w;
-        s.last_accel_model_radps2 = accel_model;
-        s.estimate_radps2
     }
 
     /// Holds the disturbance observers' estimates on the next steps while `hold` (the

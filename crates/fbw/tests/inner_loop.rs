@@ -91,7 +91,6 @@ fn params() -> InnerLoopParams {
             surface_weight_per_rad: 1.1,
             gamma: 1e-3,
             max_iterations: 40,
-            linearization_passes: 2,
             motor_lag_s: 0.06,
         },
         surfaces: SurfaceScheduleParams {

@@ -35,7 +35,6 @@
 //! surface_weight_per_deg = 0.02
 //! gamma = 1.0e-3
 //! max_iterations = 40
-//! linearization_passes = 1                     # allocations per step (successive linearization)
 //! # motor_lag_s = 0.06                         # on-board rotor-speed estimate's lag [s]
 //!                                               # (default: the slowest motor's time constant;
 //!                                               # 0: linearize at the commands)
@@ -112,8 +111,6 @@ pub struct FbwFile {
     pub gamma: f64,
     /// Active-set iteration cap.
     pub max_iterations: u16,
-    /// Allocations per step, each relinearized at the previous result.
-    pub linearization_passes: u8,
     /// Lag of the on-board rotor-speed estimate \[s\] (None: the slowest motor's time
     /// constant; 0: linearize at the commands).
     pub motor_lag_s: Option<f64>,
@@ -158,7 +155,6 @@ impl Default for FbwFile {
             surface_weight_per_deg: 0.02,
             gamma: 1.0e-3,
             max_iterations: 40,
-            linearization_passes: 1,
             motor_lag_s: None,
             speed_rate_limit_rpmps: 1.0e9,
             pitot_noise_variance_m2ps2: 0.48,
@@ -364,7 +360,6 @@ pub fn fbw_data(aircraft: &Aircraft) -> Result<FbwData> {
             surface_weight_per_rad: file.surface_weight_per_deg / DEG,
             gamma: file.gamma,
             max_iterations: file.max_iterations,
-            linearization_passes: file.linearization_passes,
             motor_lag_s: file.motor_lag_s.unwrap_or_else(|| {
                 model.rotors[..n]
                     .iter()
@@ -469,13 +464,6 @@ fn validate(path: &Path, f: &FbwFile) -> Result<()> {
     positive("gamma", f.gamma)?;
     if let Some(lag) = f.motor_lag_s {
         non_negative("motor_lag_s", lag)?;
-    }
-    if f.linearization_passes == 0 {
-        return Err(Error::config(
-            path,
-            key("linearization_passes"),
-            "must be >= 1",
-        ));
     }
     if f.max_iterations == 0 {
         return Err(Error::config(path, key("max_iterations"), "must be >= 1"));
