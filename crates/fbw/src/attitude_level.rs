@@ -23,12 +23,13 @@
 //! reports its axis saturated. A non-finite attitude on an axis drops that axis' feedback
 //! (the reference model's rate is passed on alone) and is reported.
 use crate::error::non_negative;
+use crate::math::Real;
 use crate::reference_model::{ReferenceModel, ReferenceModelParams};
 use crate::FbwError;
 use nalgebra::{Matrix3, Vector3};
 
 /// Standard gravity used by the turn coordination \[m/s²\].
-pub const GRAVITY_MPS2: f64 = 9.80665;
+pub const GRAVITY_MPS2: Real = 9.80665;
 
 /// Parameters of the attitude level.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -37,18 +38,18 @@ pub struct AttitudeLevelParams {
     /// the yaw rate (limit = yaw-rate limit \[rad/s\]).
     pub reference: [ReferenceModelParams; 3],
     /// Proportional gains on the roll and pitch errors \[1/s\].
-    pub kp_per_s: [f64; 2],
+    pub kp_per_s: [Real; 2],
     /// Integral gains \[1/s²\].
-    pub ki_per_s2: [f64; 2],
+    pub ki_per_s2: [Real; 2],
     /// Limit of each integral term \[rad/s\].
-    pub integrator_limit_radps: [f64; 2],
+    pub integrator_limit_radps: [Real; 2],
     /// Airspeed above which the steady-turn yaw rate is added \[m/s\] (+∞: never).
-    pub turn_coordination_speed_mps: f64,
+    pub turn_coordination_speed_mps: Real,
     /// Lag of the closed rate loop \[s\] (0: none): the attitude error is taken against
     /// the reference passed through this first-order lag, so that the rate loop's own
     /// delay in following the feed-forward is not fed back as an error (which would
     /// overshoot).
-    pub rate_loop_lag_s: f64,
+    pub rate_loop_lag_s: Real,
 }
 
 /// What the attitude level computed in a step: the inputs of
@@ -56,13 +57,13 @@ pub struct AttitudeLevelParams {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AttitudeOutput {
     /// Body-rate reference \[rad/s\].
-    pub rate_ref_radps: Vector3<f64>,
+    pub rate_ref_radps: Vector3<Real>,
     /// Its feed-forward acceleration \[rad/s²\].
-    pub accel_ref_radps2: Vector3<f64>,
+    pub accel_ref_radps2: Vector3<Real>,
     /// Its feed-forward jerk \[rad/s³\].
-    pub jerk_ref_radps3: Vector3<f64>,
+    pub jerk_ref_radps3: Vector3<Real>,
     /// Reference roll and pitch \[rad\].
-    pub attitude_ref_rad: [f64; 2],
+    pub attitude_ref_rad: [Real; 2],
     /// Whether roll and pitch had a valid measurement.
     pub attitude_valid: [bool; 2],
 }
@@ -72,21 +73,21 @@ pub struct AttitudeOutput {
 pub struct AttitudeLevel {
     params: AttitudeLevelParams,
     reference: [ReferenceModel; 3],
-    integral: [f64; 2],
-    lagged: [f64; 2],
-    lag_gain: f64,
-    dt_s: f64,
+    integral: [Real; 2],
+    lagged: [Real; 2],
+    lag_gain: Real,
+    dt_s: Real,
 }
 
-fn euler_rate_to_body(roll_rad: f64, pitch_rad: f64) -> Matrix3<f64> {
-    let (sf, cf) = libm::sincos(roll_rad);
-    let (st, ct) = libm::sincos(pitch_rad);
+fn euler_rate_to_body(roll_rad: Real, pitch_rad: Real) -> Matrix3<Real> {
+    let (sf, cf) = crate::math::sincos(roll_rad);
+    let (st, ct) = crate::math::sincos(pitch_rad);
     Matrix3::new(1.0, 0.0, -st, 0.0, cf, sf * ct, 0.0, -sf, cf * ct)
 }
 
 impl AttitudeLevel {
     /// An attitude level stepping every `dt_s`.
-    pub fn new(params: AttitudeLevelParams, dt_s: f64) -> Result<Self, FbwError> {
+    pub fn new(params: AttitudeLevelParams, dt_s: Real) -> Result<Self, FbwError> {
         for i in 0..2 {
             non_negative("attitude kp_per_s", params.kp_per_s[i])?;
             non_negative("attitude ki_per_s2", params.ki_per_s2[i])?;
@@ -113,7 +114,7 @@ impl AttitudeLevel {
             integral: [0.0; 2],
             lagged: [0.0; 2],
             lag_gain: if params.rate_loop_lag_s > 0.0 {
-                1.0 - libm::exp(-dt_s / params.rate_loop_lag_s)
+                1.0 - crate::math::exp(-dt_s / params.rate_loop_lag_s)
             } else {
                 1.0
             },
@@ -128,7 +129,7 @@ impl AttitudeLevel {
 
     /// Clears the integrals and puts the roll and pitch models at rest at the given
     /// attitude and the yaw-rate model at `yaw_rate_radps` (bumpless engagement).
-    pub fn reset(&mut self, roll_rad: f64, pitch_rad: f64, yaw_rate_radps: f64) {
+    pub fn reset(&mut self, roll_rad: Real, pitch_rad: Real, yaw_rate_radps: Real) {
         self.integral = [0.0; 2];
         self.lagged = [roll_rad, pitch_rad];
         self.reference[0].reset(roll_rad);
@@ -141,10 +142,10 @@ impl AttitudeLevel {
     /// and which rate axes the level below reports saturated.
     pub fn update(
         &mut self,
-        attitude_cmd_rad: [f64; 2],
-        yaw_rate_cmd_radps: f64,
-        attitude_rad: [f64; 2],
-        airspeed_mps: f64,
+        attitude_cmd_rad: [Real; 2],
+        yaw_rate_cmd_radps: Real,
+        attitude_rad: [Real; 2],
+        airspeed_mps: Real,
         saturated: &[bool; 3],
     ) -> AttitudeOutput {
         let p = self.params;
@@ -188,7 +189,7 @@ impl AttitudeLevel {
         let mut yaw_rate = yaw.value();
         if airspeed_mps.is_finite() && airspeed_mps > p.turn_coordination_speed_mps {
             let bank = roll.clamp(-1.2, 1.2);
-            yaw_rate += GRAVITY_MPS2 * libm::tan(bank) / airspeed_mps;
+            yaw_rate += GRAVITY_MPS2 * crate::math::tan(bank) / airspeed_mps;
         }
         euler_rate[2] = yaw_rate;
         euler_accel[2] = yaw.rate();
@@ -233,7 +234,7 @@ mod tests {
         // Integrate Φ̇ = p = rate reference exactly: the attitude equals the model's.
         let mut l = level();
         let mut roll = 0.0;
-        let mut peak = 0.0_f64;
+        let mut peak = 0.0 as Real;
         for _ in 0..300 {
             let out = l.update([0.2, 0.0], 0.0, [roll, 0.0], 0.0, &[false; 3]);
             roll += out.rate_ref_radps[0] * 0.01;
@@ -249,10 +250,10 @@ mod tests {
         let mut l = level();
         l.reset(0.3, 0.0, 0.0);
         let out = l.update([0.3, 0.0], 0.0, [0.3, 0.0], 30.0, &[false; 3]);
-        let psi_dot = GRAVITY_MPS2 * libm::tan(0.3) / 30.0;
+        let psi_dot = GRAVITY_MPS2 * crate::math::tan(0.3) / 30.0;
         // Body rates of a level turn: q = sin Φ ψ̇, r = cos Φ ψ̇.
-        assert!((out.rate_ref_radps[1] - libm::sin(0.3) * psi_dot).abs() < 1e-9);
-        assert!((out.rate_ref_radps[2] - libm::cos(0.3) * psi_dot).abs() < 1e-9);
+        assert!((out.rate_ref_radps[1] - crate::math::sin(0.3) * psi_dot).abs() < 1e-9);
+        assert!((out.rate_ref_radps[2] - crate::math::cos(0.3) * psi_dot).abs() < 1e-9);
         let slow = l.update([0.3, 0.0], 0.0, [0.3, 0.0], 5.0, &[false; 3]);
         assert!(slow.rate_ref_radps[2].abs() < 1e-9);
     }
@@ -260,7 +261,7 @@ mod tests {
     #[test]
     fn a_nan_attitude_drops_the_feedback_and_is_reported() {
         let mut l = level();
-        let out = l.update([0.1, 0.0], 0.0, [f64::NAN, 0.0], f64::NAN, &[false; 3]);
+        let out = l.update([0.1, 0.0], 0.0, [Real::NAN, 0.0], Real::NAN, &[false; 3]);
         assert!(!out.attitude_valid[0]);
         assert!(out.rate_ref_radps.iter().all(|v| v.is_finite()));
     }

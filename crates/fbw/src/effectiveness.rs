@@ -34,6 +34,7 @@
 //! fade width above it [B 4.5] (the caller computes `w`,
 //! [`crate::allocation::minimum_surface_airspeed_mps`]); surfaces with zero effectiveness
 //! are then held at their preferred position by the allocator's secondary objective.
+use crate::math::Real;
 use nalgebra::{SMatrix, SVector, Vector3};
 
 /// Most engines the FBW handles.
@@ -49,63 +50,63 @@ pub const ACTUATORS: usize = 2 * MAX_ENGINES + MAX_SURFACES;
 /// Virtual controls: L, M, N, X, Z.
 pub const VIRTUAL_CONTROLS: usize = 5;
 /// Smallest speed used to form the advance ratio \[rev/s\].
-pub const MIN_SPEED_FOR_ADVANCE_RATIO_REVPS: f64 = 1.0;
+pub const MIN_SPEED_FOR_ADVANCE_RATIO_REVPS: Real = 1.0;
 
 /// Effectiveness matrix `∂v/∂u`.
-pub type Effectiveness = SMatrix<f64, VIRTUAL_CONTROLS, ACTUATORS>;
+pub type Effectiveness = SMatrix<Real, VIRTUAL_CONTROLS, ACTUATORS>;
 /// Virtual-control vector (L, M, N, X, Z).
-pub type VirtualControls = SVector<f64, VIRTUAL_CONTROLS>;
+pub type VirtualControls = SVector<Real, VIRTUAL_CONTROLS>;
 /// Actuator vector.
-pub type ActuatorVector = SVector<f64, ACTUATORS>;
+pub type ActuatorVector = SVector<Real, ACTUATORS>;
 
 /// One engine of the on-board model (module header).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EngineModel {
     /// Tilt pivot, body axes \[m\].
-    pub pivot_b_m: Vector3<f64>,
+    pub pivot_b_m: Vector3<Real>,
     /// Hub from the pivot at zero tilt, body axes \[m\].
-    pub pylon_b_m: Vector3<f64>,
+    pub pylon_b_m: Vector3<Real>,
     /// Unit tilt axis, body axes.
-    pub tilt_axis_b: Vector3<f64>,
+    pub tilt_axis_b: Vector3<Real>,
     /// Unit thrust axis at zero tilt, body axes.
-    pub thrust_axis_b: Vector3<f64>,
+    pub thrust_axis_b: Vector3<Real>,
     /// Diameter \[m\].
-    pub diameter_m: f64,
+    pub diameter_m: Real,
     /// `c_T(J) = c₀ + c₁ J + c₂ J²`.
-    pub thrust_coefficients: [f64; 3],
+    pub thrust_coefficients: [Real; 3],
     /// `c_P(J) = c₀ + c₁ J + c₂ J²`.
-    pub power_coefficients: [f64; 3],
+    pub power_coefficients: [Real; 3],
     /// Largest advance ratio of the fit.
-    pub advance_ratio_max: f64,
+    pub advance_ratio_max: Real,
     /// Spin sign s (+1 clockwise seen along the thrust axis).
-    pub spin_sign: f64,
+    pub spin_sign: Real,
     /// Speed limits \[rev/s\].
-    pub speed_min_revps: f64,
+    pub speed_min_revps: Real,
     /// Speed limits \[rev/s\].
-    pub speed_max_revps: f64,
+    pub speed_max_revps: Real,
     /// Speed-command rate limit \[rev/s²\] (+∞: none).
-    pub speed_rate_revps2: f64,
+    pub speed_rate_revps2: Real,
     /// Tilt limits \[rad\].
-    pub tilt_min_rad: f64,
+    pub tilt_min_rad: Real,
     /// Tilt limits \[rad\].
-    pub tilt_max_rad: f64,
+    pub tilt_max_rad: Real,
     /// Tilt rate limit \[rad/s\].
-    pub tilt_rate_radps: f64,
+    pub tilt_rate_radps: Real,
 }
 
 /// One surface of the on-board model (module header).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SurfaceModel {
     /// `(c_l, c_m, c_n)` per radian.
-    pub moment_coefficients_per_rad: Vector3<f64>,
+    pub moment_coefficients_per_rad: Vector3<Real>,
     /// `c_L` per radian.
-    pub lift_per_rad: f64,
+    pub lift_per_rad: Real,
     /// Deflection limits \[rad\].
-    pub min_rad: f64,
+    pub min_rad: Real,
     /// Deflection limits \[rad\].
-    pub max_rad: f64,
+    pub max_rad: Real,
     /// Rate limit \[rad/s\].
-    pub rate_radps: f64,
+    pub rate_radps: Real,
 }
 
 /// The vehicle as the FBW knows it.
@@ -120,15 +121,15 @@ pub struct VehicleModel {
     /// Number of surfaces.
     pub surface_count: usize,
     /// CG, body axes \[m\].
-    pub cg_b_m: Vector3<f64>,
+    pub cg_b_m: Vector3<Real>,
     /// Wing reference area \[m²\].
-    pub reference_area_m2: f64,
+    pub reference_area_m2: Real,
     /// Span \[m\].
-    pub span_m: f64,
+    pub span_m: Real,
     /// Mean chord \[m\].
-    pub chord_m: f64,
+    pub chord_m: Real,
     /// Air density assumed \[kg/m³\].
-    pub density_kgpm3: f64,
+    pub density_kgpm3: Real,
 }
 
 /// The operating point of [`VehicleModel::evaluate`].
@@ -137,18 +138,18 @@ pub struct OperatingPoint {
     /// Actuator positions (rotor speeds, tilts, surfaces).
     pub actuators: ActuatorVector,
     /// Airspeed along body x for the propellers \[m/s\] (≥ 0).
-    pub airspeed_mps: f64,
+    pub airspeed_mps: Real,
     /// Corrected and faded surface dynamic pressure `q̂` \[Pa\].
-    pub surface_dynamic_pressure_pa: f64,
+    pub surface_dynamic_pressure_pa: Real,
 }
 
-fn quadratic(c: &[f64; 3], j: f64) -> (f64, f64) {
+fn quadratic(c: &[Real; 3], j: Real) -> (Real, Real) {
     (c[0] + (c[1] + c[2] * j) * j, c[1] + 2.0 * c[2] * j)
 }
 
 /// `R(a, δ) w` by Rodrigues' formula.
-fn rotate(a: &Vector3<f64>, angle_rad: f64, w: &Vector3<f64>) -> Vector3<f64> {
-    let (s, c) = libm::sincos(angle_rad);
+fn rotate(a: &Vector3<Real>, angle_rad: Real, w: &Vector3<Real>) -> Vector3<Real> {
+    let (s, c) = crate::math::sincos(angle_rad);
     w * c + a.cross(w) * s + a * (a.dot(w) * (1.0 - c))
 }
 
@@ -185,7 +186,7 @@ impl VehicleModel {
             let (cp, dcp) = quadratic(&e.power_coefficients, j);
             let (dct, dcp) = if in_range { (dct, dcp) } else { (0.0, 0.0) };
             let d4 = rho * d * d * d * d;
-            let d5 = d4 * d / (2.0 * core::f64::consts::PI);
+            let d5 = d4 * d / (2.0 * crate::math::consts::PI);
             let thrust = d4 * n * n * ct;
             let torque = d5 * n * n * cp;
             let (thrust_n, thrust_v, torque_n, torque_v) = if n >= MIN_SPEED_FOR_ADVANCE_RATIO_REVPS
@@ -235,7 +236,7 @@ impl VehicleModel {
     }
 }
 
-fn stack(moment: &Vector3<f64>, force: &Vector3<f64>) -> VirtualControls {
+fn stack(moment: &Vector3<Real>, force: &Vector3<Real>) -> VirtualControls {
     VirtualControls::new(moment[0], moment[1], moment[2], force[0], force[2])
 }
 
@@ -256,7 +257,7 @@ mod tests {
             spin_sign: 1.0,
             speed_min_revps: 5.0,
             speed_max_revps: 100.0,
-            speed_rate_revps2: f64::INFINITY,
+            speed_rate_revps2: Real::INFINITY,
             tilt_min_rad: -0.1,
             tilt_max_rad: 1.7,
             tilt_rate_radps: 0.5,
@@ -339,7 +340,7 @@ mod tests {
         m.surface_count = 0;
         let mut u = ActuatorVector::zeros();
         u[0] = 60.0;
-        u[TILT_OFFSET] = core::f64::consts::FRAC_PI_2;
+        u[TILT_OFFSET] = crate::math::consts::FRAC_PI_2;
         let mut b = Effectiveness::zeros();
         let v = m.evaluate(
             &OperatingPoint {
@@ -349,9 +350,9 @@ mod tests {
             },
             &mut b,
         );
-        let q = 1.225 * 0.5f64.powi(5) / (2.0 * core::f64::consts::PI) * 3600.0 * 0.045;
+        let q = 1.225 * (0.5 as Real).powi(5) / (2.0 * crate::math::consts::PI) * 3600.0 * 0.045;
         assert!((v[2] - q).abs() < 1e-9 * q, "{} vs {q}", v[2]);
-        let t = 1.225 * 0.5f64.powi(4) * 3600.0 * 0.1;
+        let t = 1.225 * (0.5 as Real).powi(4) * 3600.0 * 0.1;
         assert!((v[4] + t).abs() < 1e-9 * t);
     }
 }

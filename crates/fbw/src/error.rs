@@ -6,6 +6,7 @@
 //! Numerical outcomes of a step (an allocator that hit its iteration cap) are statuses
 //! in the step's output, not errors; the few step functions that cannot produce an
 //! answer at all (a singular `C Cᵀ`) return [`FbwError::Singular`].
+use crate::math::Real;
 use core::fmt;
 
 /// Errors of the fly-by-wire blocks.
@@ -16,7 +17,7 @@ pub enum FbwError {
         /// Name of the parameter, with its unit (`time_constant_s`).
         parameter: &'static str,
         /// The value given (the first offending element for arrays).
-        value: f64,
+        value: Real,
         /// The rule it broke (`must be finite and > 0`).
         reason: &'static str,
     },
@@ -30,7 +31,7 @@ pub enum FbwError {
         /// Which matrix (`C Cᵀ`).
         matrix: &'static str,
         /// Smallest Cholesky pivot relative to its diagonal entry (0 … 1; small = singular).
-        pivot_ratio: f64,
+        pivot_ratio: Real,
     },
 }
 
@@ -57,7 +58,7 @@ impl fmt::Display for FbwError {
 impl core::error::Error for FbwError {}
 
 /// Checks that `value` is finite and `> 0`.
-pub(crate) fn positive(parameter: &'static str, value: f64) -> Result<f64, FbwError> {
+pub(crate) fn positive(parameter: &'static str, value: Real) -> Result<Real, FbwError> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
@@ -70,7 +71,7 @@ pub(crate) fn positive(parameter: &'static str, value: f64) -> Result<f64, FbwEr
 }
 
 /// Checks that `value` is finite and `>= 0`.
-pub(crate) fn non_negative(parameter: &'static str, value: f64) -> Result<f64, FbwError> {
+pub(crate) fn non_negative(parameter: &'static str, value: Real) -> Result<Real, FbwError> {
     if value.is_finite() && value >= 0.0 {
         Ok(value)
     } else {

@@ -46,34 +46,35 @@ use crate::effectiveness::{
 };
 use crate::error::{non_negative, positive};
 use crate::finite_or;
+use crate::math::Real;
 use crate::rate_level::{RateLevel, RateLevelParams, RateOutput};
 use crate::FbwError;
 use nalgebra::{SVector, Vector3};
 
 /// Relative unachieved moment above which an axis counts as saturated.
-pub const SATURATION_FRACTION: f64 = 0.05;
+pub const SATURATION_FRACTION: Real = 0.05;
 /// Absolute unachieved moment above which an axis counts as saturated \[N·m\].
-pub const SATURATION_FLOOR_NM: f64 = 0.05;
+pub const SATURATION_FLOOR_NM: Real = 0.05;
 
 /// Weights of the allocation problem.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AllocationParams {
     /// Weights of L, M, N \[1/(N·m)\] and X, Z \[1/N\].
-    pub virtual_weights: [f64; VIRTUAL_CONTROLS],
+    pub virtual_weights: [Real; VIRTUAL_CONTROLS],
     /// Weight of a rotor-speed change \[1/(rev/s)\].
-    pub speed_weight_per_revps: f64,
+    pub speed_weight_per_revps: Real,
     /// Weight of a tilt away from the preferred tilt \[1/rad\].
-    pub tilt_weight_per_rad: f64,
+    pub tilt_weight_per_rad: Real,
     /// Weight of a surface deflection \[1/rad\].
-    pub surface_weight_per_rad: f64,
+    pub surface_weight_per_rad: Real,
     /// γ of the secondary objective.
-    pub gamma: f64,
+    pub gamma: Real,
     /// Iteration cap of the active-set solver.
     pub max_iterations: u16,
     /// Motor lag of the on-board speed estimate \[s\]: the model is linearized at the
     /// speeds the motors reach through this lag from the commands (0: at the commands;
     /// module header).
-    pub motor_lag_s: f64,
+    pub motor_lag_s: Real,
 }
 
 /// Surface scheduling on the pitot airspeed (module header of
@@ -81,23 +82,23 @@ pub struct AllocationParams {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SurfaceScheduleParams {
     /// Pitot noise variance R after filtering \[m²/s²\].
-    pub pitot_noise_variance_m2ps2: f64,
+    pub pitot_noise_variance_m2ps2: Real,
     /// Airspeed below which the surfaces are not used \[m/s\].
-    pub min_airspeed_mps: f64,
+    pub min_airspeed_mps: Real,
     /// Airspeed band over which they fade in \[m/s\].
-    pub fade_width_mps: f64,
+    pub fade_width_mps: Real,
 }
 
 /// Airframe rate damping and pitch stiffness cancelled by the rate level.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DampingParams {
     /// `c_lp`, `c_mq`, `c_nr` of the airframe (per `p b / 2V`, `q c̄ / 2V`, `r b / 2V`).
-    pub coefficients: [f64; 3],
+    pub coefficients: [Real; 3],
     /// `∂c_m/∂α` \[1/rad\] (negative: statically stable); cancelled with the measured α
     /// against its value at engagement while the α measurement is valid.
-    pub pitch_stiffness_per_rad: f64,
+    pub pitch_stiffness_per_rad: Real,
     /// Fraction cancelled (0 … 1).
-    pub fraction: f64,
+    pub fraction: Real,
 }
 
 /// Everything the inner loop needs (validated by [`InnerLoop::new`]).
@@ -134,28 +135,28 @@ pub struct InnerLoopInput {
     pub mode: InnerMode,
     /// Rate mode: body-rate commands \[rad/s\]. Attitude mode: roll and pitch commands
     /// \[rad\] in the first two entries, the yaw-rate command \[rad/s\] in the third.
-    pub command: Vector3<f64>,
+    pub command: Vector3<Real>,
     /// Measured body rates \[rad/s\].
-    pub omega_b_radps: Vector3<f64>,
+    pub omega_b_radps: Vector3<Real>,
     /// Measured roll and pitch \[rad\].
-    pub attitude_rad: [f64; 2],
+    pub attitude_rad: [Real; 2],
     /// Measured airspeed \[m/s\].
-    pub airspeed_mps: f64,
+    pub airspeed_mps: Real,
     /// Measured angle of attack \[rad\] (NaN when the vane is not valid).
-    pub alpha_rad: f64,
+    pub alpha_rad: Real,
     /// Requested body force X, Z of the propellers and surfaces \[N\].
-    pub force_request_n: [f64; 2],
+    pub force_request_n: [Real; 2],
     /// Preferred tilt of each engine \[rad\] (NaN: stay where it is).
-    pub preferred_tilt_rad: [f64; MAX_ENGINES],
+    pub preferred_tilt_rad: [Real; MAX_ENGINES],
     /// Preferred speed of each engine \[rev/s\] (NaN: stay where it is), e.g. the trim
     /// speeds, so that the speeds do not wander in the allocation's null space.
-    pub preferred_speed_revps: [f64; MAX_ENGINES],
+    pub preferred_speed_revps: [Real; MAX_ENGINES],
     /// Actuators known to have failed (speeds, tilts, surfaces, as in the actuator vector).
     pub failed: [bool; ACTUATORS],
     /// Flight-test excitation added to the moment request after the levels, L M N
     /// \[N·m\]: the loop-break point of frequency sweeps for stability margins. Zero in
     /// normal flight; a non-finite entry counts as zero.
-    pub excitation_nm: [f64; 3],
+    pub excitation_nm: [Real; 3],
 }
 
 /// Status of one step.
@@ -179,11 +180,11 @@ pub struct InnerLoopStatus {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct InnerLoopOutput {
     /// Rotor-speed commands \[rev/s\] (first `engine_count` used).
-    pub speed_cmd_revps: [f64; MAX_ENGINES],
+    pub speed_cmd_revps: [Real; MAX_ENGINES],
     /// Tilt commands \[rad\].
-    pub tilt_cmd_rad: [f64; MAX_ENGINES],
+    pub tilt_cmd_rad: [Real; MAX_ENGINES],
     /// Surface commands \[rad\] (first `surface_count` used).
-    pub surface_cmd_rad: [f64; MAX_SURFACES],
+    pub surface_cmd_rad: [Real; MAX_SURFACES],
     /// The virtual-control request (L, M, N, X, Z), the excitation included.
     pub request: VirtualControls,
     /// What the commands achieve according to the on-board model.
@@ -191,7 +192,7 @@ pub struct InnerLoopOutput {
     /// Rate level internals.
     pub rate: RateOutput,
     /// Reference roll and pitch \[rad\] (attitude mode; the measured values in rate mode).
-    pub attitude_ref_rad: [f64; 2],
+    pub attitude_ref_rad: [Real; 2],
     /// Status.
     pub status: InnerLoopStatus,
 }
@@ -205,29 +206,29 @@ pub struct InnerLoop {
     allocator: WlsAllocator<VIRTUAL_CONTROLS, ACTUATORS>,
     limits: ActuatorLimits<ACTUATORS>,
     b: Effectiveness,
-    moment_offset_nm: Vector3<f64>,
-    alpha_trim_rad: f64,
-    airspeed_mps: f64,
+    moment_offset_nm: Vector3<Real>,
+    alpha_trim_rad: Real,
+    airspeed_mps: Real,
     saturated: [bool; 3],
     /// The last allocation stopped short of convergence.
     allocation_unconverged: bool,
     /// On-board estimate of the rotor speeds \[rev/s\] and its gain `1 − e^{−Δt/τ_m}`.
-    speed_est_revps: [f64; MAX_ENGINES],
-    speed_est_gain: f64,
-    dt_s: f64,
+    speed_est_revps: [Real; MAX_ENGINES],
+    speed_est_gain: Real,
+    dt_s: Real,
     mode: InnerMode,
 }
 
 impl InnerLoop {
     /// An inner loop stepping every `dt_s`, at rest with every actuator at its lower
     /// limit until [`Self::reset`].
-    pub fn new(params: InnerLoopParams, dt_s: f64) -> Result<Self, FbwError> {
+    pub fn new(params: InnerLoopParams, dt_s: Real) -> Result<Self, FbwError> {
         positive("dt_s", dt_s)?;
         let v = &params.vehicle;
         if v.engine_count > MAX_ENGINES || v.surface_count > MAX_SURFACES {
             return Err(FbwError::InvalidParameter {
                 parameter: "vehicle.engine_count / surface_count",
-                value: v.engine_count.max(v.surface_count) as f64,
+                value: v.engine_count.max(v.surface_count) as Real,
                 reason: "more than the compiled maximum",
             });
         }
@@ -235,7 +236,7 @@ impl InnerLoop {
         positive("vehicle.reference_area_m2", v.reference_area_m2)?;
         positive("vehicle.span_m", v.span_m)?;
         positive("vehicle.chord_m", v.chord_m)?;
-        let mut limits = ActuatorLimits::<ACTUATORS>::symmetric(0.0, f64::INFINITY);
+        let mut limits = ActuatorLimits::<ACTUATORS>::symmetric(0.0, Real::INFINITY);
         limits.failed = [true; ACTUATORS];
         for (i, e) in v.engines.iter().enumerate().take(v.engine_count) {
             positive("engine diameter_m", e.diameter_m)?;
@@ -348,13 +349,13 @@ impl InnerLoop {
             limits,
             b: Effectiveness::zeros(),
             moment_offset_nm: Vector3::zeros(),
-            alpha_trim_rad: f64::NAN,
+            alpha_trim_rad: Real::NAN,
             airspeed_mps: 0.0,
             saturated: [false; 3],
             allocation_unconverged: false,
             speed_est_revps: [0.0; MAX_ENGINES],
             speed_est_gain: if a.motor_lag_s > 0.0 {
-                1.0 - libm::exp(-dt_s / a.motor_lag_s)
+                1.0 - crate::math::exp(-dt_s / a.motor_lag_s)
             } else {
                 1.0
             },
@@ -380,9 +381,9 @@ impl InnerLoop {
     pub fn reset(
         &mut self,
         actuators: &ActuatorVector,
-        omega_b_radps: &Vector3<f64>,
-        attitude_rad: [f64; 2],
-        airspeed_mps: f64,
+        omega_b_radps: &Vector3<Real>,
+        attitude_rad: [Real; 2],
+        airspeed_mps: Real,
     ) {
         for i in 0..ACTUATORS {
             let lo = self.limits.position_min[i];
@@ -407,7 +408,7 @@ impl InnerLoop {
         self.airspeed_mps = finite_or(airspeed_mps, 0.0).max(0.0);
         self.saturated = [false; 3];
         self.allocation_unconverged = false;
-        self.alpha_trim_rad = f64::NAN;
+        self.alpha_trim_rad = Real::NAN;
         self.allocator.reset();
         let v = self.virtual_controls(&self.limits.position);
         self.moment_offset_nm = Vector3::new(v[0], v[1], v[2]);
@@ -578,7 +579,7 @@ impl InnerLoop {
         }
         let op = self.operating_point(&u_lin);
         let v_lin = self.params.vehicle.evaluate(&op, &mut self.b);
-        let affine: SVector<f64, VIRTUAL_CONTROLS> = request - v_lin + self.b * u_lin;
+        let affine: SVector<Real, VIRTUAL_CONTROLS> = request - v_lin + self.b * u_lin;
         let out: Allocation<VIRTUAL_CONTROLS, ACTUATORS> =
             self.allocator
                 .allocate(&self.b, &affine, &self.limits, self.dt_s);

@@ -90,18 +90,21 @@
 
 pub mod allocation;
 pub mod attitude_level;
+pub mod cascade;
 pub mod effectiveness;
 mod error;
 pub mod filters;
 pub mod inner_loop;
+pub mod math;
 pub mod rate_level;
 pub mod reference_model;
 pub mod velocity_level;
 
 pub use error::FbwError;
+pub use math::Real;
 
 /// `x` when finite, else `fallback` (the blocks' hold of a last valid value).
-pub(crate) fn finite_or(x: f64, fallback: f64) -> f64 {
+pub(crate) fn finite_or(x: Real, fallback: Real) -> Real {
     if x.is_finite() {
         x
     } else {

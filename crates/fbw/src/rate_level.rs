@@ -37,6 +37,7 @@
 //! the feed-forward stays) and reported in [`RateOutput::rate_valid`].
 use crate::error::{non_negative, positive};
 use crate::finite_or;
+use crate::math::Real;
 use crate::reference_model::{ReferenceModel, ReferenceModelParams};
 use crate::FbwError;
 use nalgebra::{Matrix3, Vector3};
@@ -45,53 +46,53 @@ use nalgebra::{Matrix3, Vector3};
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RateLevelParams {
     /// Inertia about the CG, body axes \[kg·m²\] (symmetric positive definite).
-    pub inertia_kgm2: Matrix3<f64>,
+    pub inertia_kgm2: Matrix3<Real>,
     /// Reference model of each axis' rate command (limit = the rate-command limit \[rad/s\]).
     pub reference: [ReferenceModelParams; 3],
     /// Proportional gain per axis \[1/s\].
-    pub kp_per_s: [f64; 3],
+    pub kp_per_s: [Real; 3],
     /// Integral gain per axis \[1/s²\].
-    pub ki_per_s2: [f64; 3],
+    pub ki_per_s2: [Real; 3],
     /// Limit of the integral term per axis \[rad/s²\].
-    pub integrator_limit_radps2: [f64; 3],
+    pub integrator_limit_radps2: [Real; 3],
     /// Actuator lag anticipated by the feed-forward \[s\] (0: none).
-    pub actuator_lag_s: f64,
+    pub actuator_lag_s: Real,
     /// Bandwidth of the disturbance observer per axis \[rad/s\] (0: none; module
     /// header).
-    pub disturbance_bandwidth_radps: [f64; 3],
+    pub disturbance_bandwidth_radps: [Real; 3],
 }
 
 /// What the rate level computed in a step.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RateOutput {
     /// Moment request about the CG, body axes \[N·m\].
-    pub moment_request_b_nm: Vector3<f64>,
+    pub moment_request_b_nm: Vector3<Real>,
     /// Reference rate \[rad/s\].
-    pub rate_ref_radps: Vector3<f64>,
+    pub rate_ref_radps: Vector3<Real>,
     /// Commanded angular acceleration \[rad/s²\].
-    pub accel_cmd_radps2: Vector3<f64>,
+    pub accel_cmd_radps2: Vector3<Real>,
     /// Whether each axis had a valid measured rate.
     pub rate_valid: [bool; 3],
     /// Estimated unmodelled angular acceleration the command compensates \[rad/s²\].
-    pub disturbance_radps2: Vector3<f64>,
+    pub disturbance_radps2: Vector3<Real>,
 }
 
 /// State of the disturbance observer of one axis (module header).
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 struct DisturbanceAxis {
     /// Measured rate of the last step (NaN: none yet).
-    last_rate_radps: f64,
+    last_rate_radps: Real,
     /// Modelled acceleration delivered by the actuators, this step and the last.
-    accel_model_radps2: f64,
-    last_accel_model_radps2: f64,
+    accel_model_radps2: Real,
+    last_accel_model_radps2: Real,
     /// The estimate.
-    estimate_radps2: f64,
+    estimate_radps2: Real,
 }
 
 impl DisturbanceAxis {
     fn cleared() -> Self {
         Self {
-            last_rate_radps: f64::NAN,
+            last_rate_radps: Real::NAN,
             ..Self::default()
         }
     }
@@ -101,12 +102,12 @@ impl DisturbanceAxis {
     /// `hold` (module header).
     fn observe(
         &mut self,
-        rate_radps: Option<f64>,
-        gain: f64,
-        limit: f64,
+        rate_radps: Option<Real>,
+        gain: Real,
+        limit: Real,
         hold: bool,
-        dt_s: f64,
-    ) -> f64 {
+        dt_s: Real,
+    ) -> Real {
         let Some(w) = rate_radps.filter(|_| gain > 0.0) else {
             *self = Self::cleared();
             return 0.0;
@@ -129,20 +130,20 @@ impl DisturbanceAxis {
 pub struct RateLevel {
     params: RateLevelParams,
     reference: [ReferenceModel; 3],
-    integral: [f64; 3],
+    integral: [Real; 3],
     disturbance: [DisturbanceAxis; 3],
     /// `e^{−Δt/τ_a}` and `1 − e^{−ω_d Δt}` per axis (module header).
-    lag_decay: f64,
-    observer_gain: [f64; 3],
+    lag_decay: Real,
+    observer_gain: [Real; 3],
     /// The observer's estimate is held this step (the caller's actuators did not deliver
     /// what was asked; module header).
     observer_hold: bool,
-    dt_s: f64,
+    dt_s: Real,
 }
 
 impl RateLevel {
     /// A rate level stepping every `dt_s`.
-    pub fn new(params: RateLevelParams, dt_s: f64) -> Result<Self, FbwError> {
+    pub fn new(params: RateLevelParams, dt_s: Real) -> Result<Self, FbwError> {
         positive("dt_s", dt_s)?;
         for i in 0..3 {
             non_negative("kp_per_s", params.kp_per_s[i])?;
@@ -170,13 +171,13 @@ impl RateLevel {
             ReferenceModel::new(params.reference[2], dt_s)?,
         ];
         let lag_decay = if params.actuator_lag_s > 0.0 {
-            libm::exp(-dt_s / params.actuator_lag_s)
+            crate::math::exp(-dt_s / params.actuator_lag_s)
         } else {
             0.0
         };
         let observer_gain = params
             .disturbance_bandwidth_radps
-            .map(|w| 1.0 - libm::exp(-w * dt_s));
+            .map(|w| 1.0 - crate::math::exp(-w * dt_s));
         Ok(Self {
             params,
             reference,
@@ -195,7 +196,7 @@ impl RateLevel {
     }
 
     /// Clears the integrals and puts the reference models at rest at `rate_radps`.
-    pub fn reset(&mut self, rate_radps: &Vector3<f64>) {
+    pub fn reset(&mut self, rate_radps: &Vector3<Real>) {
         self.integral = [0.0; 3];
         self.disturbance = [DisturbanceAxis::cleared(); 3];
         for i in 0..3 {
@@ -207,8 +208,8 @@ impl RateLevel {
     /// the rate limit); then [`Self::regulate`].
     pub fn update(
         &mut self,
-        rate_cmd_radps: &Vector3<f64>,
-        omega_b_radps: &Vector3<f64>,
+        rate_cmd_radps: &Vector3<Real>,
+        omega_b_radps: &Vector3<Real>,
         saturated: &[bool; 3],
     ) -> RateOutput {
         let mut rate_ref = Vector3::zeros();
@@ -232,10 +233,10 @@ impl RateLevel {
     /// bumpless.
     pub fn regulate(
         &mut self,
-        rate_ref_radps: &Vector3<f64>,
-        accel_ref_radps2: &Vector3<f64>,
-        jerk_ref_radps3: &Vector3<f64>,
-        omega_b_radps: &Vector3<f64>,
+        rate_ref_radps: &Vector3<Real>,
+        accel_ref_radps2: &Vector3<Real>,
+        jerk_ref_radps3: &Vector3<Real>,
+        omega_b_radps: &Vector3<Real>,
         saturated: &[bool; 3],
     ) -> RateOutput {
         let p = &self.params;
@@ -294,7 +295,7 @@ impl RateLevel {
 
     /// Keeps the rate-command reference models at `rate_radps` (bumpless hand-over from
     /// the attitude level).
-    pub fn track(&mut self, rate_radps: &Vector3<f64>) {
+    pub fn track(&mut self, rate_radps: &Vector3<Real>) {
         for i in 0..3 {
             self.reference[i].reset(rate_radps[i]);
         }

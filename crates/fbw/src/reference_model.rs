@@ -13,31 +13,32 @@
 //! Rise time (10–90 %) of the step response ≈ `(1 + 1.1 ζ + 1.4 ζ²) / ω_n`; no overshoot
 //! for ζ ≥ 1.
 use crate::error::positive;
+use crate::math::Real;
 use crate::FbwError;
 
 /// Parameters of a [`ReferenceModel`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ReferenceModelParams {
     /// Natural frequency ω_n \[rad/s\].
-    pub natural_frequency_radps: f64,
+    pub natural_frequency_radps: Real,
     /// Damping ratio ζ (> 0).
-    pub damping_ratio: f64,
+    pub damping_ratio: Real,
     /// Command limit `u_max` (> 0, in the command's unit; +∞ for none).
-    pub command_limit: f64,
+    pub command_limit: Real,
 }
 
 /// A second-order reference model (module header).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ReferenceModel {
     params: ReferenceModelParams,
-    phi: [[f64; 2]; 2],
-    x: f64,
-    x_dot: f64,
-    x_ddot: f64,
+    phi: [[Real; 2]; 2],
+    x: Real,
+    x_dot: Real,
+    x_ddot: Real,
 }
 
 /// `e^{A dt}` of a 2 × 2 matrix by scaling and squaring (Taylor series to 12th order).
-fn expm2(a: [[f64; 2]; 2], dt: f64) -> [[f64; 2]; 2] {
+fn expm2(a: [[Real; 2]; 2], dt: Real) -> [[Real; 2]; 2] {
     let norm = (a[0][0].abs() + a[0][1].abs()).max(a[1][0].abs() + a[1][1].abs()) * dt;
     let mut squarings = 0u32;
     let mut scale = dt;
@@ -51,7 +52,7 @@ fn expm2(a: [[f64; 2]; 2], dt: f64) -> [[f64; 2]; 2] {
         [a[0][0] * scale, a[0][1] * scale],
         [a[1][0] * scale, a[1][1] * scale],
     ];
-    let mul = |p: [[f64; 2]; 2], q: [[f64; 2]; 2]| {
+    let mul = |p: [[Real; 2]; 2], q: [[Real; 2]; 2]| {
         [
             [
                 p[0][0] * q[0][0] + p[0][1] * q[1][0],
@@ -67,7 +68,7 @@ fn expm2(a: [[f64; 2]; 2], dt: f64) -> [[f64; 2]; 2] {
     let mut term = [[1.0, 0.0], [0.0, 1.0]];
     for k in 1..=12 {
         term = mul(term, m);
-        let inv = 1.0 / k as f64;
+        let inv = 1.0 / k as Real;
         term = [
             [term[0][0] * inv, term[0][1] * inv],
             [term[1][0] * inv, term[1][1] * inv],
@@ -86,7 +87,7 @@ fn expm2(a: [[f64; 2]; 2], dt: f64) -> [[f64; 2]; 2] {
 
 impl ReferenceModel {
     /// A model at rest at 0, for steps of `dt_s`.
-    pub fn new(params: ReferenceModelParams, dt_s: f64) -> Result<Self, FbwError> {
+    pub fn new(params: ReferenceModelParams, dt_s: Real) -> Result<Self, FbwError> {
         let w = positive("natural_frequency_radps", params.natural_frequency_radps)?;
         let z = positive("damping_ratio", params.damping_ratio)?;
         positive("dt_s", dt_s)?;
@@ -113,7 +114,7 @@ impl ReferenceModel {
     }
 
     /// Puts the model at rest at `x` (non-finite values read as 0).
-    pub fn reset(&mut self, x: f64) {
+    pub fn reset(&mut self, x: Real) {
         self.x = if x.is_finite() { x } else { 0.0 };
         self.x_dot = 0.0;
         self.x_ddot = 0.0;
@@ -121,7 +122,7 @@ impl ReferenceModel {
 
     /// One step towards the command `u` (a non-finite command holds the last target: the
     /// model keeps moving towards where it was going).
-    pub fn update(&mut self, u: f64) -> f64 {
+    pub fn update(&mut self, u: Real) -> Real {
         let lim = self.params.command_limit;
         let target = if u.is_finite() {
             u.max(-lim).min(lim)
@@ -142,22 +143,22 @@ impl ReferenceModel {
     }
 
     /// The reference `x_r`.
-    pub fn value(&self) -> f64 {
+    pub fn value(&self) -> Real {
         self.x
     }
 
     /// Its rate `ẋ_r`.
-    pub fn rate(&self) -> f64 {
+    pub fn rate(&self) -> Real {
         self.x_dot
     }
 
     /// Its acceleration `ẍ_r`.
-    pub fn acceleration(&self) -> f64 {
+    pub fn acceleration(&self) -> Real {
         self.x_ddot
     }
 
     /// Its jerk `x⃛_r = −ω_n² ẋ_r − 2 ζ ω_n ẍ_r` (the command held).
-    pub fn jerk(&self) -> f64 {
+    pub fn jerk(&self) -> Real {
         let w = self.params.natural_frequency_radps;
         -w * w * self.x_dot - 2.0 * self.params.damping_ratio * w * self.x_ddot
     }
@@ -167,12 +168,12 @@ impl ReferenceModel {
 mod tests {
     use super::*;
 
-    fn model(w: f64, z: f64) -> ReferenceModel {
+    fn model(w: Real, z: Real) -> ReferenceModel {
         ReferenceModel::new(
             ReferenceModelParams {
                 natural_frequency_radps: w,
                 damping_ratio: z,
-                command_limit: f64::INFINITY,
+                command_limit: Real::INFINITY,
             },
             0.01,
         )
@@ -186,7 +187,7 @@ mod tests {
         let mut m = model(w, 1.0);
         for k in 1..=200 {
             let x = m.update(1.0);
-            let t = k as f64 * 0.01;
+            let t = k as Real * 0.01;
             let exact = 1.0 - (1.0 + w * t) * (-w * t).exp();
             assert!((x - exact).abs() < 1e-12, "{k}: {x} vs {exact}");
             let rate = w * w * t * (-w * t).exp();
@@ -202,13 +203,13 @@ mod tests {
             ReferenceModelParams {
                 natural_frequency_radps: 10.0,
                 damping_ratio: z,
-                command_limit: f64::INFINITY,
+                command_limit: Real::INFINITY,
             },
             0.001,
         )
         .unwrap();
-        let peak = (0..3000).map(|_| m.update(1.0)).fold(0.0, f64::max);
-        let expected = (-core::f64::consts::PI * z / (1.0 - z * z).sqrt()).exp();
+        let peak = (0..3000).map(|_| m.update(1.0)).fold(0.0, Real::max);
+        let expected = (-crate::math::consts::PI * z / (1.0 - z * z).sqrt()).exp();
         assert!((peak - 1.0 - expected).abs() < 1e-4, "{peak}");
     }
 
@@ -228,7 +229,7 @@ mod tests {
         }
         assert!((m.value() - 2.0).abs() < 1e-9);
         let before = m.value();
-        assert_eq!(m.update(f64::NAN), before);
+        assert_eq!(m.update(Real::NAN), before);
         assert!(ReferenceModel::new(
             ReferenceModelParams {
                 natural_frequency_radps: -1.0,

@@ -76,33 +76,34 @@
 use crate::effectiveness::MAX_ENGINES;
 use crate::error::{non_negative, positive};
 use crate::finite_or;
+use crate::math::Real;
 use crate::FbwError;
 use nalgebra::{Matrix3, Vector3};
 
 /// Most points of a [`TransitionSchedule`].
 pub const MAX_SCHEDULE_POINTS: usize = 24;
 /// Airframe share of lift below which the phase is hover.
-pub const HOVER_SHARE: f64 = 0.1;
+pub const HOVER_SHARE: Real = 0.1;
 /// Airframe share of lift above which the phase is cruise.
-pub const CRUISE_SHARE: f64 = 0.9;
+pub const CRUISE_SHARE: Real = 0.9;
 /// Unmet force (share of the weight) above which a force axis counts as saturated.
-pub const FORCE_SATURATION_FRACTION: f64 = 0.02;
+pub const FORCE_SATURATION_FRACTION: Real = 0.02;
 
 /// One level-flight trim of the schedule.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct SchedulePoint {
     /// Airspeed \[m/s\].
-    pub airspeed_mps: f64,
+    pub airspeed_mps: Real,
     /// Tilt of the tilting engines \[rad\].
-    pub tilt_rad: f64,
+    pub tilt_rad: Real,
     /// Pitch attitude \[rad\].
-    pub pitch_rad: f64,
+    pub pitch_rad: Real,
     /// Body-z force of the propellers and surfaces by the on-board model \[N\].
-    pub force_z_n: f64,
+    pub force_z_n: Real,
     /// Airframe share of the lift (0 … 1).
-    pub airframe_share: f64,
+    pub airframe_share: Real,
     /// Rotor speeds of the trim \[rev/s\] (the allocator's preferred speeds).
-    pub speed_revps: [f64; MAX_ENGINES],
+    pub speed_revps: [Real; MAX_ENGINES],
 }
 
 /// Level-flight trims over airspeed, interpolated linearly (clamped at the ends).
@@ -119,7 +120,7 @@ impl TransitionSchedule {
         if points.is_empty() || points.len() > MAX_SCHEDULE_POINTS {
             return Err(FbwError::InvalidParameter {
                 parameter: "schedule points",
-                value: points.len() as f64,
+                value: points.len() as Real,
                 reason: "must be 1 … MAX_SCHEDULE_POINTS",
             });
         }
@@ -167,7 +168,7 @@ impl TransitionSchedule {
     }
 
     /// The schedule at `airspeed_mps` (a non-finite airspeed gives the first point).
-    pub fn at(&self, airspeed_mps: f64) -> SchedulePoint {
+    pub fn at(&self, airspeed_mps: Real) -> SchedulePoint {
         let p = self.points();
         let v = airspeed_mps;
         if !v.is_finite() || v <= p[0].airspeed_mps {
@@ -177,7 +178,7 @@ impl TransitionSchedule {
             if v <= p[k].airspeed_mps {
                 let (a, b) = (&p[k - 1], &p[k]);
                 let w = (v - a.airspeed_mps) / (b.airspeed_mps - a.airspeed_mps);
-                let mix = |x: f64, y: f64| x + w * (y - x);
+                let mix = |x: Real, y: Real| x + w * (y - x);
                 let mut speed_revps = [0.0; MAX_ENGINES];
                 for i in 0..MAX_ENGINES {
                     speed_revps[i] = mix(a.speed_revps[i], b.speed_revps[i]);
@@ -200,56 +201,56 @@ impl TransitionSchedule {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct VelocityLevelParams {
     /// Mass \[kg\].
-    pub mass_kg: f64,
+    pub mass_kg: Real,
     /// Gravity \[m/s²\].
-    pub gravity_mps2: f64,
+    pub gravity_mps2: Real,
     /// Airspeed observer bandwidth ω_V \[rad/s\].
-    pub airspeed_observer_radps: f64,
+    pub airspeed_observer_radps: Real,
     /// Airspeed below which the observer takes the GPS ground speed along the heading
     /// instead of the pitot (which measures a magnitude, not a direction) \[m/s\].
-    pub pitot_min_airspeed_mps: f64,
+    pub pitot_min_airspeed_mps: Real,
     /// Climb observer bandwidth ω_h \[rad/s\].
-    pub climb_observer_radps: f64,
+    pub climb_observer_radps: Real,
     /// Airspeed reference: time constant \[s\], acceleration limit \[m/s²\], jerk limit
     /// \[m/s³\].
-    pub airspeed_ref_time_constant_s: f64,
+    pub airspeed_ref_time_constant_s: Real,
     /// Acceleration limit of the airspeed reference \[m/s²\].
-    pub airspeed_accel_limit_mps2: f64,
+    pub airspeed_accel_limit_mps2: Real,
     /// Deceleration limit of the airspeed reference \[m/s²\].
-    pub airspeed_decel_limit_mps2: f64,
+    pub airspeed_decel_limit_mps2: Real,
     /// Largest lead of the airspeed reference over the estimate \[m/s\]: a reference the
     /// aircraft cannot follow waits for it (no run-away, no wind-up).
-    pub airspeed_ref_lead_mps: f64,
+    pub airspeed_ref_lead_mps: Real,
     /// Jerk limit of the airspeed reference \[m/s³\].
-    pub airspeed_jerk_limit_mps3: f64,
+    pub airspeed_jerk_limit_mps3: Real,
     /// `k_V` \[1/s\] and `k_iV` \[1/s²\].
-    pub airspeed_gains: [f64; 2],
+    pub airspeed_gains: [Real; 2],
     /// Climb-rate commands accepted, lowest (descent, negative) and highest \[m/s\]:
     /// beyond them a command is limited and the limit reported.
-    pub climb_limits_mps: [f64; 2],
+    pub climb_limits_mps: [Real; 2],
     /// Vertical acceleration limit of the climb-rate reference \[m/s²\].
-    pub climb_accel_limit_mps2: f64,
+    pub climb_accel_limit_mps2: Real,
     /// ω \[rad/s\], ζ and `k_ih` \[1/s³\] of the altitude law.
-    pub climb_gains: [f64; 3],
+    pub climb_gains: [Real; 3],
     /// Time constant of the incremental-inversion low-pass \[s\].
-    pub inversion_filter_s: f64,
+    pub inversion_filter_s: Real,
     /// Actuator lag the propeller-force estimate is delayed by \[s\].
-    pub actuator_lag_s: f64,
+    pub actuator_lag_s: Real,
     /// `k_Θ` \[rad/s\] of the pitch correction.
-    pub pitch_gain_radps: f64,
+    pub pitch_gain_radps: Real,
     /// `k_ΘX` \[rad/s\]: pitch-up per unmet braking force (share of the weight): the nose
     /// comes up to decelerate where the tilt alone cannot.
-    pub pitch_brake_gain_radps: f64,
+    pub pitch_brake_gain_radps: Real,
     /// Backward propeller force the request may ask for, per unit of the filtered
     /// propeller force along body z (`X_req ≥ −r |Z̄|`; a tilt past the vertical gives
     /// at most `tan(δ_max − 90°)`); the braking beyond it goes to the pitch-up brake.
-    pub backward_force_ratio: f64,
+    pub backward_force_ratio: Real,
     /// Wash-out time constant τ_Θ of the pitch correction in hover \[s\].
-    pub pitch_washout_s: f64,
+    pub pitch_washout_s: Real,
     /// Limit of the pitch correction `|ΔΘ|` \[rad\].
-    pub pitch_correction_limit_rad: f64,
+    pub pitch_correction_limit_rad: Real,
     /// Limit of the integrators' contribution to each acceleration \[m/s²\].
-    pub integrator_limit_mps2: f64,
+    pub integrator_limit_mps2: Real,
     /// The level-flight trims.
     pub schedule: TransitionSchedule,
 }
@@ -270,53 +271,53 @@ pub enum FlightPhase {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct VelocityLevelInput {
     /// Airspeed command \[m/s\].
-    pub airspeed_cmd_mps: f64,
+    pub airspeed_cmd_mps: Real,
     /// Climb-rate command (up positive) \[m/s\].
-    pub climb_cmd_mps: f64,
+    pub climb_cmd_mps: Real,
     /// Pitot airspeed \[m/s\] (NaN: no sample).
-    pub pitot_mps: f64,
+    pub pitot_mps: Real,
     /// GPS ground speed along the heading \[m/s\] (NaN: no fix).
-    pub ground_speed_mps: f64,
+    pub ground_speed_mps: Real,
     /// Barometric altitude \[m\] (NaN: no sample).
-    pub baro_altitude_m: f64,
+    pub baro_altitude_m: Real,
     /// Specific force, body axes \[m/s²\].
-    pub specific_force_b_mps2: Vector3<f64>,
+    pub specific_force_b_mps2: Vector3<Real>,
     /// Roll and pitch \[rad\].
-    pub attitude_rad: [f64; 2],
+    pub attitude_rad: [Real; 2],
     /// Body x and z force of the propellers and surfaces at the last commands, by the
     /// on-board model \[N\].
-    pub achieved_force_n: [f64; 2],
+    pub achieved_force_n: [Real; 2],
     /// The force request of the last step \[N\] (for the anti-windup).
-    pub requested_force_n: [f64; 2],
+    pub requested_force_n: [Real; 2],
 }
 
 /// Outputs of one step.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct VelocityLevelOutput {
     /// Body x and z force request of the propellers and surfaces \[N\].
-    pub force_request_n: [f64; 2],
+    pub force_request_n: [Real; 2],
     /// Pitch attitude command \[rad\].
-    pub pitch_cmd_rad: f64,
+    pub pitch_cmd_rad: Real,
     /// Preferred tilt of the tilting engines \[rad\].
-    pub preferred_tilt_rad: f64,
+    pub preferred_tilt_rad: Real,
     /// Preferred rotor speeds (the schedule's trim speeds) \[rev/s\].
-    pub preferred_speed_revps: [f64; MAX_ENGINES],
+    pub preferred_speed_revps: [Real; MAX_ENGINES],
     /// Estimated airspeed \[m/s\].
-    pub airspeed_mps: f64,
+    pub airspeed_mps: Real,
     /// Estimated altitude \[m\] and climb rate \[m/s\].
-    pub altitude_m: f64,
+    pub altitude_m: Real,
     /// Estimated climb rate (up positive) \[m/s\].
-    pub climb_mps: f64,
+    pub climb_mps: Real,
     /// References: airspeed \[m/s\], altitude \[m\], climb rate \[m/s\].
-    pub airspeed_ref_mps: f64,
+    pub airspeed_ref_mps: Real,
     /// Altitude reference \[m\].
-    pub altitude_ref_m: f64,
+    pub altitude_ref_m: Real,
     /// Climb-rate reference \[m/s\].
-    pub climb_ref_mps: f64,
+    pub climb_ref_mps: Real,
     /// Commanded accelerations along the heading and up \[m/s²\].
-    pub accel_cmd_mps2: [f64; 2],
+    pub accel_cmd_mps2: [Real; 2],
     /// Pitch correction ΔΘ \[rad\].
-    pub pitch_correction_rad: f64,
+    pub pitch_correction_rad: Real,
     /// Flight phase.
     pub phase: FlightPhase,
     /// The airspeed command was limited to the schedule's airspeed range (the envelope
@@ -330,34 +331,34 @@ pub struct VelocityLevelOutput {
 #[derive(Clone, Copy, Debug)]
 pub struct VelocityLevel {
     p: VelocityLevelParams,
-    dt_s: f64,
+    dt_s: Real,
     // Observers.
-    v_hat_mps: f64,
-    bx_hat_mps2: f64,
-    h_hat_m: f64,
-    vz_hat_mps: f64,
-    bz_hat_mps2: f64,
+    v_hat_mps: Real,
+    bx_hat_mps2: Real,
+    h_hat_m: Real,
+    vz_hat_mps: Real,
+    bz_hat_mps2: Real,
     // References.
-    v_ref_mps: f64,
-    a_ref_mps2: f64,
-    h_ref_m: f64,
-    vz_ref_mps: f64,
+    v_ref_mps: Real,
+    a_ref_mps2: Real,
+    h_ref_m: Real,
+    vz_ref_mps: Real,
     // Laws.
-    int_v_mps2: f64,
-    int_h_mps2: f64,
-    pitch_corr_rad: f64,
+    int_v_mps2: Real,
+    int_h_mps2: Real,
+    pitch_corr_rad: Real,
     // Inversion.
-    accel_h_f: [f64; 2],
-    force_lag_n: [f64; 2],
-    force_f_n: [f64; 2],
-    attitude_rad: [f64; 2],
-    specific_force_b: Vector3<f64>,
+    accel_h_f: [Real; 2],
+    force_lag_n: [Real; 2],
+    force_f_n: [Real; 2],
+    attitude_rad: [Real; 2],
+    specific_force_b: Vector3<Real>,
 }
 
 /// `R_θΦ = R_y(θ) R_x(Φ)`: body axes to the heading-level frame.
-fn body_to_level(roll_rad: f64, pitch_rad: f64) -> Matrix3<f64> {
-    let (sf, cf) = (libm::sin(roll_rad), libm::cos(roll_rad));
-    let (st, ct) = (libm::sin(pitch_rad), libm::cos(pitch_rad));
+fn body_to_level(roll_rad: Real, pitch_rad: Real) -> Matrix3<Real> {
+    let (sf, cf) = (crate::math::sin(roll_rad), crate::math::cos(roll_rad));
+    let (st, ct) = (crate::math::sin(pitch_rad), crate::math::cos(pitch_rad));
     Matrix3::new(
         ct,
         st * sf,
@@ -373,7 +374,7 @@ fn body_to_level(roll_rad: f64, pitch_rad: f64) -> Matrix3<f64> {
 
 impl VelocityLevel {
     /// A velocity level stepping every `dt_s` (validates the parameters).
-    pub fn new(params: VelocityLevelParams, dt_s: f64) -> Result<Self, FbwError> {
+    pub fn new(params: VelocityLevelParams, dt_s: Real) -> Result<Self, FbwError> {
         positive("dt_s", dt_s)?;
         let p = &params;
         for (name, v) in [
@@ -457,10 +458,10 @@ impl VelocityLevel {
     /// engagement pitch (bumpless).
     pub fn reset(
         &mut self,
-        airspeed_mps: f64,
-        altitude_m: f64,
-        attitude_rad: [f64; 2],
-        force_n: [f64; 2],
+        airspeed_mps: Real,
+        altitude_m: Real,
+        attitude_rad: [Real; 2],
+        force_n: [Real; 2],
     ) {
         let v = finite_or(airspeed_mps, 0.0).max(0.0);
         let h = finite_or(altitude_m, 0.0);
@@ -524,7 +525,7 @@ impl VelocityLevel {
             };
         if measured.is_finite() {
             let e_v = measured - self.v_hat_mps;
-            self.v_hat_mps += dt * core::f64::consts::SQRT_2 * wv * e_v;
+            self.v_hat_mps += dt * crate::math::consts::SQRT_2 * wv * e_v;
             self.bx_hat_mps2 -= dt * wv * wv * e_v;
         }
         let wh = p.climb_observer_radps;
@@ -590,9 +591,9 @@ impl VelocityLevel {
             + self.int_h_mps2;
 
         // Incremental inversion.
-        let lp = |tau: f64| {
+        let lp = |tau: Real| {
             if tau > 0.0 {
-                1.0 - libm::exp(-dt / tau)
+                1.0 - crate::math::exp(-dt / tau)
             } else {
                 1.0
             }

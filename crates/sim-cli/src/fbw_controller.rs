@@ -1,44 +1,29 @@
-//! The FBW inner loops as a SIL controller (`[controller] kind = "fbw"`).
+//! The FBW as a SIL controller (`[controller] kind = "fbw"`): the scenario's sensors
+//! and pilot channels in, [`fbw::cascade::Cascade`] in between (its module header has
+//! the laws), the plant's commands out.
 //!
-//! Each tick: the IMU rates and attitude estimate, and the pitot airspeed through a
-//! first-order filter (the noise reduction of METHODS §3.6), go to
-//! [`fbw::inner_loop::InnerLoop`]; the pilot's sticks become commands:
-//!
-//! - attitude mode (default): roll and pitch = the initial condition's (trim) attitude +
-//!   stick × attitude limit, yaw rate = pedal × yaw-rate limit;
-//! - rate mode: body rates = stick × rate limits.
-//!
-//! The force request holds the propeller force of the engagement (trim) commands, with
-//! its body-z part divided by `cos Φ cos Θ / (cos Φ₀ cos Θ₀)` so that banking or pitching
-//! in hover keeps the vertical thrust (the velocity level replaces this hold). Preferred
-//! tilts: the scenario's `autopilot.tilt_deg` channel when scheduled, else the tilts of
-//! the engagement commands. An invalid sensor is passed on as NaN: the fallbacks of the
-//! inner loop apply (module header of [`fbw::inner_loop`]).
-//!
-//! - velocity mode: the velocity level ([`fbw::velocity_level`]) holds the
-//!   `autopilot.airspeed_mps` and `autopilot.climb_mps` channels (the initial airspeed
-//!   and 0 when not scheduled) from the pitot, barometer and accelerometers; it commands
-//!   the force request, the pitch attitude and the preferred tilt and rotor speeds; the
-//!   roll stick banks (stick × roll limit, at most the bank of a coordinated turn at half
-//!   the yaw-rate limit: none below the pitot's validity speed, where turns start being
-//!   coordinated) and the pedals add yaw rate. The schedule of `[fbw.velocity]` is
-//!   trimmed when the controller is built ([`crate::transition_schedule`]).
-//!
-//! Actuators the health monitors report failed ([`PilotInput::actuator_health`]: a
-//! motor out, a stuck or floating tilt or surface) are removed from the allocation.
-//!
-//! Engagement happens on the first tick, from that tick's sensors and the initial
-//! commands of [`ControllerSetup`].
+//! - sensors: an invalid sample is passed on as NaN (the IMU's rates, attitude and
+//!   specific force together), so the fallbacks of the FBW apply;
+//! - pilot: the sticks, and the autopilot channels `airspeed_mps`, `climb_mps` (velocity
+//!   mode) and `tilt_deg` (the preferred tilt outside it); actuators the health monitors
+//!   report failed ([`PilotInput::actuator_health`]: a motor out, a stuck or floating tilt
+//!   or surface) are removed from the allocation;
+//! - parameters ([`cascade_params`]): `[fbw]` of the aircraft file, and in velocity mode
+//!   `[fbw.velocity]` with its schedule trimmed when the controller is built
+//!   ([`crate::transition_schedule`]);
+//! - engagement happens on the first tick, from that tick's sensors and the initial
+//!   commands of [`ControllerSetup`].
 use crate::controller::{Controller, ControllerSetup, PilotInput};
 use crate::error::Result;
 use crate::fbw_config::{fbw_data, FbwData};
 use crate::sensors::SensorFrame;
+use fbw::cascade::{
+    Cascade, CascadeEngagement, CascadeMode, CascadeParams, CascadePilot, CascadeSensors,
+};
 use fbw::effectiveness::{ActuatorVector, ACTUATORS, MAX_ENGINES, SURFACE_OFFSET, TILT_OFFSET};
-use fbw::filters::{Filter, LowPass};
-use fbw::inner_loop::{InnerLoop, InnerLoopInput, InnerLoopOutput, InnerMode};
-use fbw::velocity_level::{FlightPhase, VelocityLevel, VelocityLevelInput, VelocityLevelOutput};
+use fbw::inner_loop::{InnerLoopOutput, InnerMode};
+use fbw::velocity_level::{FlightPhase, VelocityLevelOutput};
 use fdm_core::tiltrotor::{Commands, MAX_ROTORS, MAX_SURFACES};
-use fdm_core::Vector3;
 
 const DEG: f64 = std::f64::consts::PI / 180.0;
 
@@ -102,6 +87,15 @@ impl FbwMode {
         }
     }
 
+    /// The cascade's mode.
+    pub fn cascade(self) -> CascadeMode {
+        match self {
+            Self::Rate => CascadeMode::Rate,
+            Self::Attitude => CascadeMode::Attitude,
+            Self::Velocity => CascadeMode::Velocity,
+        }
+    }
+
     /// Its name.
     pub fn name(self) -> &'static str {
         match self {
@@ -126,21 +120,8 @@ impl From<InnerMode> for FbwMode {
 pub struct FbwController {
     data: FbwData,
     mode: FbwMode,
-    period_s: f64,
-    inner: InnerLoop,
-    velocity: Option<VelocityLevel>,
-    velocity_out: Option<VelocityLevelOutput>,
-    initial_airspeed_mps: f64,
-    initial_altitude_m: f64,
-    airspeed_filter: LowPass,
+    cascade: Cascade,
     initial: Commands,
-    engaged: bool,
-    trim_attitude_rad: [f64; 2],
-    force_hold_n: [f64; 2],
-    trim_cos: f64,
-    trim_tilt_rad: [f64; MAX_ENGINES],
-    excitation_nm: [f64; 3],
-    last: Option<InnerLoopOutput>,
 }
 
 fn nan_unless(valid: bool, x: f64) -> f64 {
@@ -159,56 +140,21 @@ impl FbwController {
         period_s: f64,
     ) -> Result<Self> {
         let mode = mode.into();
-        let mut data = fbw_data(aircraft)?;
-        if mode == FbwMode::Velocity {
-            if let Some(w) = crate::transition_schedule::force_weights(aircraft) {
-                data.inner.allocation.virtual_weights[3] = w[0];
-                data.inner.allocation.virtual_weights[4] = w[1];
-            }
-            // Turns are coordinated wherever the airspeed is measured (module header).
-            if let Some(v) = aircraft.file.fbw.as_ref().and_then(|f| f.velocity.as_ref()) {
-                data.inner.attitude.turn_coordination_speed_mps = v.pitot_min_airspeed_mps.max(0.1);
-            }
-        }
-        let bad = |e: fbw::FbwError| {
+        let params = cascade_params(aircraft, mode)?;
+        let cascade = Cascade::new(params, period_s).map_err(|e| {
             crate::error::Error::config(
                 &aircraft.path,
                 "fbw",
                 format!("FBW parameters rejected: {e}"),
             )
-        };
-        let inner = InnerLoop::new(data.inner, period_s).map_err(bad)?;
-        let airspeed_filter =
-            LowPass::new(data.airspeed_filter_time_constant_s, period_s).map_err(bad)?;
-        let velocity = match mode {
-            FbwMode::Velocity => {
-                let p = crate::transition_schedule::velocity_params(
-                    aircraft,
-                    &data.inner,
-                    data.inner.rate.actuator_lag_s,
-                )?;
-                Some(VelocityLevel::new(p, period_s).map_err(bad)?)
-            }
-            _ => None,
-        };
+        })?;
+        let mut data = fbw_data(aircraft)?;
+        data.inner = params.inner;
         Ok(Self {
             data,
             mode,
-            period_s,
-            inner,
-            velocity,
-            velocity_out: None,
-            initial_airspeed_mps: 0.0,
-            initial_altitude_m: 0.0,
-            airspeed_filter,
+            cascade,
             initial: Commands::default(),
-            engaged: false,
-            trim_attitude_rad: [0.0; 2],
-            force_hold_n: [0.0; 2],
-            trim_cos: 1.0,
-            trim_tilt_rad: [0.0; MAX_ENGINES],
-            excitation_nm: [0.0; 3],
-            last: None,
         })
     }
 
@@ -218,19 +164,86 @@ impl FbwController {
     }
 
     /// Sets the flight-test excitation added to the moment request from the next tick on
-    /// ([`InnerLoopInput::excitation_nm`]; [`crate::loop_margins`] sweeps with it).
+    /// ([`InnerLoopInput::excitation_nm`](fbw::inner_loop::InnerLoopInput::excitation_nm);
+    /// [`crate::loop_margins`] sweeps with it).
     pub fn set_excitation(&mut self, moment_nm: [f64; 3]) {
-        self.excitation_nm = moment_nm;
+        self.cascade.set_excitation(moment_nm);
     }
 
     /// The last velocity-level output (velocity mode).
     pub fn last_velocity_output(&self) -> Option<&VelocityLevelOutput> {
-        self.velocity_out.as_ref()
+        self.cascade.last_output().and_then(|o| o.velocity.as_ref())
     }
 
     /// The last inner-loop output.
     pub fn last_output(&self) -> Option<&InnerLoopOutput> {
-        self.last.as_ref()
+        self.cascade.last_output().map(|o| &o.inner)
+    }
+}
+
+/// The cascade's parameters for the aircraft's FBW data in `mode` (module header): the
+/// inner loops of `[fbw]`, in velocity mode with the force weights of `[fbw.velocity]`,
+/// turns coordinated from the pitot's validity speed on, and the velocity level with its
+/// trimmed schedule.
+pub fn cascade_params(
+    aircraft: &crate::aircraft_file::Aircraft,
+    mode: FbwMode,
+) -> Result<CascadeParams> {
+    let mut data = fbw_data(aircraft)?;
+    let mut velocity = None;
+    if mode == FbwMode::Velocity {
+        if let Some(w) = crate::transition_schedule::force_weights(aircraft) {
+            data.inner.allocation.virtual_weights[3] = w[0];
+            data.inner.allocation.virtual_weights[4] = w[1];
+        }
+        // Turns are coordinated wherever the airspeed is measured (module header).
+        if let Some(v) = aircraft.file.fbw.as_ref().and_then(|f| f.velocity.as_ref()) {
+            data.inner.attitude.turn_coordination_speed_mps = v.pitot_min_airspeed_mps.max(0.1);
+        }
+        velocity = Some(crate::transition_schedule::velocity_params(
+            aircraft,
+            &data.inner,
+            data.inner.rate.actuator_lag_s,
+        )?);
+    }
+    Ok(CascadeParams {
+        mode: mode.cascade(),
+        inner: data.inner,
+        velocity,
+        rate_limit_radps: data.rate_limit_radps,
+        attitude_limit_rad: data.attitude_limit_rad,
+        airspeed_filter_time_constant_s: data.airspeed_filter_time_constant_s,
+    })
+}
+
+/// The cascade's sensor inputs of a sensor frame (NaN for invalid samples).
+pub fn cascade_sensors(sensors: &SensorFrame) -> CascadeSensors {
+    let imu = &sensors.imu;
+    let i = |x: f64| nan_unless(imu.valid, x);
+    let e = &imu.value.euler;
+    let f = &imu.value.specific_force_b_mps2;
+    let w = &imu.value.omega_b_radps;
+    let g = |x: f64| nan_unless(sensors.gps.valid, x);
+    let v = &sensors.gps.value.v_ned_mps;
+    CascadeSensors {
+        omega_b_radps: [i(w[0]), i(w[1]), i(w[2])],
+        euler_rad: [i(e.roll_rad), i(e.pitch_rad), i(e.yaw_rad)],
+        specific_force_b_mps2: [i(f[0]), i(f[1]), i(f[2])],
+        pitot_mps: nan_unless(sensors.airspeed_mps.valid, sensors.airspeed_mps.value),
+        baro_altitude_m: nan_unless(sensors.baro_altitude_m.valid, sensors.baro_altitude_m.value),
+        gps_v_ned_mps: [g(v[0]), g(v[1]), g(v[2])],
+        alpha_rad: nan_unless(sensors.alpha_rad.valid, sensors.alpha_rad.value),
+    }
+}
+
+/// The cascade's pilot inputs of the scenario's pilot and autopilot channels.
+pub fn cascade_pilot(pilot: &PilotInput) -> CascadePilot {
+    CascadePilot {
+        stick: [pilot.roll, pilot.pitch, pilot.yaw],
+        airspeed_mps: pilot.autopilot("airspeed_mps").unwrap_or(f64::NAN),
+        climb_mps: pilot.autopilot("climb_mps").unwrap_or(f64::NAN),
+        tilt_rad: pilot.autopilot("tilt_deg").map_or(f64::NAN, |t| t * DEG),
+        failed: failed_actuators(&pilot.actuator_health),
     }
 }
 
@@ -240,178 +253,23 @@ impl Controller for FbwController {
     }
 
     fn reset(&mut self, setup: &ControllerSetup<'_>) {
+        self.cascade.reset(&CascadeEngagement {
+            actuators: actuator_vector(&setup.initial_commands),
+            attitude_rad: [
+                setup.initial_attitude.roll_rad,
+                setup.initial_attitude.pitch_rad,
+            ],
+            airspeed_mps: setup.initial_airspeed_mps,
+            altitude_m: setup.initial_altitude_m,
+        });
         self.initial = setup.initial_commands;
-        self.trim_attitude_rad = [
-            setup.initial_attitude.roll_rad,
-            setup.initial_attitude.pitch_rad,
-        ];
-        self.period_s = setup.period_s;
-        self.initial_airspeed_mps = setup.initial_airspeed_mps;
-        self.initial_altitude_m = setup.initial_altitude_m;
-        self.engaged = false;
-        self.last = None;
-        self.velocity_out = None;
     }
 
     fn step(&mut self, _t_s: f64, sensors: &SensorFrame, pilot: &PilotInput) -> Commands {
-        let imu = &sensors.imu;
-        let omega = Vector3::new(
-            nan_unless(imu.valid, imu.value.omega_b_radps[0]),
-            nan_unless(imu.valid, imu.value.omega_b_radps[1]),
-            nan_unless(imu.valid, imu.value.omega_b_radps[2]),
-        );
-        let attitude = [
-            nan_unless(imu.valid, imu.value.euler.roll_rad),
-            nan_unless(imu.valid, imu.value.euler.pitch_rad),
-        ];
-        let raw_airspeed = nan_unless(sensors.airspeed_mps.valid, sensors.airspeed_mps.value);
-        if !self.engaged {
-            let u0 = actuator_vector(&self.initial);
-            self.airspeed_filter.reset(if raw_airspeed.is_finite() {
-                raw_airspeed
-            } else {
-                0.0
-            });
-            self.inner
-                .reset(&u0, &omega, self.trim_attitude_rad, raw_airspeed);
-            let v = self.inner.virtual_controls(self.inner.commands());
-            self.force_hold_n = [v[3], v[4]];
-            self.trim_cos = self.trim_attitude_rad[0].cos() * self.trim_attitude_rad[1].cos();
-            for i in 0..MAX_ENGINES {
-                self.trim_tilt_rad[i] = self.inner.commands()[TILT_OFFSET + i];
-            }
-            if let Some(vl) = self.velocity.as_mut() {
-                vl.reset(
-                    self.initial_airspeed_mps,
-                    self.initial_altitude_m,
-                    self.trim_attitude_rad,
-                    self.force_hold_n,
-                );
-            }
-            self.engaged = true;
-        }
-        let airspeed = if raw_airspeed.is_finite() {
-            self.airspeed_filter.update(raw_airspeed)
-        } else {
-            f64::NAN
-        };
-        // The velocity level (velocity mode).
-        self.velocity_out = None;
-        if let Some(vl) = self.velocity.as_mut() {
-            let f = &imu.value.specific_force_b_mps2;
-            let (achieved, requested) = match &self.last {
-                Some(o) => ([o.achieved[3], o.achieved[4]], [o.request[3], o.request[4]]),
-                None => (self.force_hold_n, self.force_hold_n),
-            };
-            let out = vl.step(&VelocityLevelInput {
-                airspeed_cmd_mps: pilot
-                    .autopilot("airspeed_mps")
-                    .unwrap_or(self.initial_airspeed_mps),
-                climb_cmd_mps: pilot.autopilot("climb_mps").unwrap_or(0.0),
-                pitot_mps: raw_airspeed,
-                ground_speed_mps: if sensors.gps.valid && imu.valid {
-                    let v = &sensors.gps.value.v_ned_mps;
-                    let psi = imu.value.euler.yaw_rad;
-                    v[0] * psi.cos() + v[1] * psi.sin()
-                } else {
-                    f64::NAN
-                },
-                baro_altitude_m: nan_unless(
-                    sensors.baro_altitude_m.valid,
-                    sensors.baro_altitude_m.value,
-                ),
-                specific_force_b_mps2: Vector3::new(
-                    nan_unless(imu.valid, f[0]),
-                    nan_unless(imu.valid, f[1]),
-                    nan_unless(imu.valid, f[2]),
-                ),
-                attitude_rad: attitude,
-                achieved_force_n: achieved,
-                requested_force_n: requested,
-            });
-            self.velocity_out = Some(out);
-        }
-        let d = &self.data;
-        let command = match (self.mode, &self.velocity_out) {
-            (FbwMode::Velocity, Some(v)) => Vector3::new(
-                {
-                    // The bank of a coordinated turn at half the yaw-rate limit, none
-                    // below the coordination speed (hover keeps its wings level).
-                    let v_c = d.inner.attitude.turn_coordination_speed_mps;
-                    let r = 0.5 * d.rate_limit_radps[2];
-                    let bank_max = (r * (v.airspeed_mps - v_c).max(0.0)
-                        / fdm_core::atmosphere::STANDARD_GRAVITY_MPS2)
-                        .atan()
-                        .min(d.attitude_limit_rad[0]);
-                    (pilot.roll * d.attitude_limit_rad[0]).clamp(-bank_max, bank_max)
-                },
-                v.pitch_cmd_rad
-                    .clamp(-d.attitude_limit_rad[1], d.attitude_limit_rad[1]),
-                pilot.yaw * d.rate_limit_radps[2],
-            ),
-            (FbwMode::Attitude | FbwMode::Velocity, _) => Vector3::new(
-                self.trim_attitude_rad[0] + pilot.roll * d.attitude_limit_rad[0],
-                self.trim_attitude_rad[1] + pilot.pitch * d.attitude_limit_rad[1],
-                pilot.yaw * d.rate_limit_radps[2],
-            ),
-            (FbwMode::Rate, _) => Vector3::new(
-                pilot.roll * d.rate_limit_radps[0],
-                pilot.pitch * d.rate_limit_radps[1],
-                pilot.yaw * d.rate_limit_radps[2],
-            ),
-        };
-        let (roll, pitch) = (
-            if attitude[0].is_finite() {
-                attitude[0]
-            } else {
-                self.trim_attitude_rad[0]
-            },
-            if attitude[1].is_finite() {
-                attitude[1]
-            } else {
-                self.trim_attitude_rad[1]
-            },
-        );
-        let c = (roll.cos() * pitch.cos()).max(0.5);
-        let mut preferred = self.trim_tilt_rad;
-        if let Some(tilt_deg) = pilot.autopilot("tilt_deg") {
-            for (i, p) in preferred.iter_mut().enumerate() {
-                if i < self.data.inner.vehicle.engine_count {
-                    *p = tilt_deg * DEG;
-                }
-            }
-        }
-        let mut force_request_n = [
-            self.force_hold_n[0],
-            self.force_hold_n[1] * self.trim_cos / c,
-        ];
-        let mut airspeed = airspeed;
-        let mut preferred_speed_revps = [f64::NAN; MAX_ENGINES];
-        if let Some(v) = &self.velocity_out {
-            preferred_speed_revps = v.preferred_speed_revps;
-            force_request_n = v.force_request_n;
-            airspeed = v.airspeed_mps;
-            for (i, p) in preferred.iter_mut().enumerate() {
-                let e = &self.data.inner.vehicle.engines[i];
-                if i < self.data.inner.vehicle.engine_count && e.tilt_max_rad > e.tilt_min_rad {
-                    *p = v.preferred_tilt_rad.clamp(e.tilt_min_rad, e.tilt_max_rad);
-                }
-            }
-        }
-        let input = InnerLoopInput {
-            mode: self.mode.inner(),
-            command,
-            omega_b_radps: omega,
-            attitude_rad: attitude,
-            airspeed_mps: airspeed,
-            alpha_rad: nan_unless(sensors.alpha_rad.valid, sensors.alpha_rad.value),
-            force_request_n,
-            preferred_tilt_rad: preferred,
-            preferred_speed_revps,
-            failed: failed_actuators(&pilot.actuator_health),
-            excitation_nm: self.excitation_nm,
-        };
-        let out = self.inner.step(&input);
+        let out = self
+            .cascade
+            .step(&cascade_sensors(sensors), &cascade_pilot(pilot))
+            .inner;
         let mut cmd = self.initial;
         for i in 0..MAX_ENGINES.min(MAX_ROTORS) {
             cmd.rotor_speed_revps[i] = out.speed_cmd_revps[i];
@@ -420,12 +278,11 @@ impl Controller for FbwController {
         for j in 0..MAX_SURFACES.min(out.surface_cmd_rad.len()) {
             cmd.surface_rad[j] = out.surface_cmd_rad[j];
         }
-        self.last = Some(out);
         cmd
     }
 
     fn mode(&self) -> &str {
-        match (self.mode, &self.velocity_out) {
+        match (self.mode, self.last_velocity_output()) {
             (FbwMode::Velocity, Some(v)) => match v.phase {
                 FlightPhase::Hover => "velocity/hover",
                 FlightPhase::Transition => "velocity/transition",
@@ -436,7 +293,7 @@ impl Controller for FbwController {
     }
 
     fn internals(&self, out: &mut Vec<(&'static str, f64)>) {
-        let Some(o) = &self.last else {
+        let Some(o) = self.last_output() else {
             return;
         };
         let r = 1.0 / DEG;
@@ -463,7 +320,7 @@ impl Controller for FbwController {
                 o.status.saturated.iter().filter(|s| **s).count() as f64,
             ),
         ]);
-        if let Some(v) = &self.velocity_out {
+        if let Some(v) = self.last_velocity_output() {
             out.extend([
                 ("airspeed_est_mps", v.airspeed_mps),
                 ("airspeed_ref_mps", v.airspeed_ref_mps),

@@ -1,18 +1,19 @@
 //! Small dense linear algebra on fixed-size arrays (no heap, no panics).
 #![allow(clippy::needless_range_loop)] // index loops read like the matrix algebra they implement
 
+use crate::math::Real;
 /// Solves `G x = r` for a symmetric positive-definite `M × M` matrix `G` by Cholesky.
 ///
 /// Returns `Err(ratio)` when a pivot `l_kk²` falls below `min_pivot_ratio` times its
 /// diagonal entry `G_kk` (row k is, to that precision, a combination of the earlier
 /// ones; scale-invariant per row), or when anything is not finite (`ratio = 0`).
 pub(crate) fn cholesky_solve<const M: usize>(
-    g: &[[f64; M]; M],
-    r: &[f64; M],
-    min_pivot_ratio: f64,
-) -> Result<([f64; M], f64), f64> {
-    let mut l = [[0.0_f64; M]; M];
-    let mut worst = 1.0_f64;
+    g: &[[Real; M]; M],
+    r: &[Real; M],
+    min_pivot_ratio: Real,
+) -> Result<([Real; M], Real), Real> {
+    let mut l = [[0.0 as Real; M]; M];
+    let mut worst = 1.0 as Real;
     for k in 0..M {
         let mut d = g[k][k];
         for p in 0..k {
@@ -27,7 +28,7 @@ pub(crate) fn cholesky_solve<const M: usize>(
             });
         }
         worst = worst.min(ratio);
-        let lkk = libm::sqrt(d);
+        let lkk = crate::math::sqrt(d);
         l[k][k] = lkk;
         for i in (k + 1)..M {
             let mut s = g[i][k];
@@ -38,7 +39,7 @@ pub(crate) fn cholesky_solve<const M: usize>(
         }
     }
     // L y = r, then Lᵀ x = y.
-    let mut y = [0.0_f64; M];
+    let mut y = [0.0 as Real; M];
     for i in 0..M {
         let mut s = r[i];
         for p in 0..i {
@@ -46,7 +47,7 @@ pub(crate) fn cholesky_solve<const M: usize>(
         }
         y[i] = s / l[i][i];
     }
-    let mut x = [0.0_f64; M];
+    let mut x = [0.0 as Real; M];
     for i in (0..M).rev() {
         let mut s = y[i];
         for p in (i + 1)..M {

@@ -10,6 +10,7 @@
 //!   and speed [B 5.3–5.5], its minimum-norm inverse [B 5.6], the quadratic correction
 //!   [B 5.9] and the low-speed fade [B 5.10].
 //! - [`sequential`]: surfaces first, propellers take the remainder [B §5.1.2].
+use crate::math::Real;
 pub mod propellers;
 pub mod sequential;
 pub mod surfaces;
@@ -33,6 +34,6 @@ pub use wls::{
 /// `x` limited to `[lo, hi]` without panicking: NaN bounds are ignored (`f64::max`/`min`
 /// return the other operand), and with `lo > hi` the result is `hi`.
 #[inline]
-pub(crate) fn clamp(x: f64, lo: f64, hi: f64) -> f64 {
+pub(crate) fn clamp(x: Real, lo: Real, hi: Real) -> Real {
     x.max(lo).min(hi)
 }

@@ -36,60 +36,61 @@
 //! ([`fade_below_minimum_speed`]).
 use super::linalg::cholesky_solve;
 use crate::error::positive;
+use crate::math::Real;
 use crate::FbwError;
 use nalgebra::{SMatrix, SVector, Vector3};
 
 /// Smallest accepted Cholesky pivot of `C Cᵀ`, relative to its diagonal entry.
-pub const SINGULAR_PIVOT_RATIO: f64 = 1.0e-10;
+pub const SINGULAR_PIVOT_RATIO: Real = 1.0e-10;
 
 /// One engine at its operating point (module header).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EnginePoint {
     /// Hub position from the CG, body axes \[m\].
-    pub arm_b_m: Vector3<f64>,
+    pub arm_b_m: Vector3<Real>,
     /// Tilt δ \[rad\] (0: thrust along +x, π/2: along −z).
-    pub tilt_rad: f64,
+    pub tilt_rad: Real,
     /// Speed n \[rev/s\].
-    pub speed_revps: f64,
+    pub speed_revps: Real,
     /// `k_T` \[N/(rev/s)²\]: thrust `T = k_T n²` at the current inflow.
-    pub thrust_coefficient: f64,
+    pub thrust_coefficient: Real,
     /// `∂k_T/∂δ` \[N/(rev/s)²/rad\] (0 to ignore the inflow change with tilt).
-    pub thrust_coefficient_per_rad: f64,
+    pub thrust_coefficient_per_rad: Real,
     /// `k_Q` \[N·m/(rev/s)²\]: torque `Q = k_Q n²`.
-    pub torque_coefficient: f64,
+    pub torque_coefficient: Real,
     /// `∂k_Q/∂δ` \[N·m/(rev/s)²/rad\].
-    pub torque_coefficient_per_rad: f64,
+    pub torque_coefficient_per_rad: Real,
     /// Spin sign s: +1 clockwise seen along the thrust axis, −1 counter-clockwise.
-    pub spin_sign: f64,
+    pub spin_sign: Real,
 }
 
 /// Force and moment of one engine and their derivatives in tilt and speed, body axes.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EngineLinearization {
     /// Force \[N\].
-    pub force_b_n: Vector3<f64>,
+    pub force_b_n: Vector3<Real>,
     /// Moment about the CG \[N·m\].
-    pub moment_b_nm: Vector3<f64>,
+    pub moment_b_nm: Vector3<Real>,
     /// `∂F/∂δ` \[N/rad\].
-    pub force_per_tilt: Vector3<f64>,
+    pub force_per_tilt: Vector3<Real>,
     /// `∂M/∂δ` \[N·m/rad\].
-    pub moment_per_tilt: Vector3<f64>,
+    pub moment_per_tilt: Vector3<Real>,
     /// `∂F/∂n` \[N/(rev/s)\].
-    pub force_per_speed: Vector3<f64>,
+    pub force_per_speed: Vector3<Real>,
     /// `∂M/∂n` \[N·m/(rev/s)\].
-    pub moment_per_speed: Vector3<f64>,
+    pub moment_per_speed: Vector3<Real>,
 }
 
 impl EnginePoint {
     /// Thrust axis `x(δ) = (cos δ, 0, −sin δ)`.
-    pub fn thrust_axis_b(&self) -> Vector3<f64> {
-        let (s, c) = libm::sincos(self.tilt_rad);
+    pub fn thrust_axis_b(&self) -> Vector3<Real> {
+        let (s, c) = crate::math::sincos(self.tilt_rad);
         Vector3::new(c, 0.0, -s)
     }
 
     /// Forces, moments and derivatives at this point (module header).
     pub fn linearize(&self) -> EngineLinearization {
-        let (sd, cd) = libm::sincos(self.tilt_rad);
+        let (sd, cd) = crate::math::sincos(self.tilt_rad);
         let x = Vector3::new(cd, 0.0, -sd);
         let dx = Vector3::new(-sd, 0.0, -cd);
         let n = self.speed_revps;
@@ -116,16 +117,16 @@ impl EnginePoint {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PropellerJacobian<const E: usize> {
     /// Column i: `∂M/∂δ_i` \[N·m/rad\].
-    pub moment_per_tilt: SMatrix<f64, 3, E>,
+    pub moment_per_tilt: SMatrix<Real, 3, E>,
     /// Column i: `∂M/∂n_i` \[N·m/(rev/s)\].
-    pub moment_per_speed: SMatrix<f64, 3, E>,
+    pub moment_per_speed: SMatrix<Real, 3, E>,
 }
 
 impl<const E: usize> PropellerJacobian<E> {
     /// Linearizes every engine.
     pub fn from_engines(engines: &[EnginePoint; E]) -> Self {
-        let mut moment_per_tilt = SMatrix::<f64, 3, E>::zeros();
-        let mut moment_per_speed = SMatrix::<f64, 3, E>::zeros();
+        let mut moment_per_tilt = SMatrix::<Real, 3, E>::zeros();
+        let mut moment_per_speed = SMatrix::<Real, 3, E>::zeros();
         for (i, engine) in engines.iter().enumerate() {
             let l = engine.linearize();
             moment_per_tilt.set_column(i, &l.moment_per_tilt);
@@ -138,15 +139,15 @@ impl<const E: usize> PropellerJacobian<E> {
     }
 
     /// `C_prop` (3 × K with K = 2E): tilt columns first, then speed columns.
-    pub fn stacked<const K: usize>(&self) -> Result<SMatrix<f64, 3, K>, FbwError> {
+    pub fn stacked<const K: usize>(&self) -> Result<SMatrix<Real, 3, K>, FbwError> {
         if K != 2 * E {
             return Err(FbwError::InvalidParameter {
                 parameter: "K",
-                value: K as f64,
+                value: K as Real,
                 reason: "C_prop has 2 columns per engine (K = 2E)",
             });
         }
-        let mut c = SMatrix::<f64, 3, K>::zeros();
+        let mut c = SMatrix::<Real, 3, K>::zeros();
         for i in 0..E {
             c.set_column(i, &self.moment_per_tilt.column(i));
             c.set_column(E + i, &self.moment_per_speed.column(i));
@@ -160,25 +161,25 @@ impl<const E: usize> PropellerJacobian<E> {
 /// Fails with [`FbwError::NonFiniteInput`] on a non-finite entry and with
 /// [`FbwError::Singular`] when the rows of C are (nearly) dependent.
 pub fn minimum_norm_allocation<const M: usize, const K: usize>(
-    c: &SMatrix<f64, M, K>,
-    request: &SVector<f64, M>,
-) -> Result<SVector<f64, K>, FbwError> {
+    c: &SMatrix<Real, M, K>,
+    request: &SVector<Real, M>,
+) -> Result<SVector<Real, K>, FbwError> {
     if !c.iter().all(|v| v.is_finite()) {
         return Err(FbwError::NonFiniteInput { input: "C" });
     }
     if !request.iter().all(|v| v.is_finite()) {
         return Err(FbwError::NonFiniteInput { input: "request" });
     }
-    let mut gram = [[0.0_f64; M]; M];
+    let mut gram = [[0.0 as Real; M]; M];
     for (i, row) in gram.iter_mut().enumerate() {
         for (j, g) in row.iter_mut().enumerate() {
             *g = c.row(i).dot(&c.row(j));
         }
     }
-    let rhs: [f64; M] = (*request).into();
+    let rhs: [Real; M] = (*request).into();
     match cholesky_solve(&gram, &rhs, SINGULAR_PIVOT_RATIO) {
         Ok((y, _)) => {
-            let x = c.transpose() * SVector::<f64, M>::from(y);
+            let x = c.transpose() * SVector::<Real, M>::from(y);
             if x.iter().all(|v| v.is_finite()) {
                 Ok(x)
             } else {
@@ -199,13 +200,13 @@ pub fn minimum_norm_allocation<const M: usize, const K: usize>(
 /// exactly `moment_request` in the quadratic model. A request that would need a negative
 /// speed is limited to stopping the rotor (`M_corr = −2 c n²`). Non-finite inputs,
 /// `c = 0` or `n ≤ 0` return 0 (no linear increment exists).
-pub fn quadratic_correction(moment_request: f64, speed_revps: f64, coefficient: f64) -> f64 {
+pub fn quadratic_correction(moment_request: Real, speed_revps: Real, coefficient: Real) -> Real {
     let (m, n, c) = (moment_request, speed_revps, coefficient);
     if !(m.is_finite() && n.is_finite() && c.is_finite()) || c == 0.0 || n <= 0.0 {
         return 0.0;
     }
     let target_n2 = (n * n + m / c).max(0.0);
-    let dn = libm::sqrt(target_n2) - n;
+    let dn = crate::math::sqrt(target_n2) - n;
     let corrected = 2.0 * c * n * dn;
     if corrected.is_finite() {
         corrected
@@ -217,10 +218,10 @@ pub fn quadratic_correction(moment_request: f64, speed_revps: f64, coefficient: 
 /// Speed \[rev/s\] below which the linear allocation of `M = c n²` overshoots a request
 /// of up to `max_moment_request` by more than the factor `e_max` [B 5.10].
 pub fn minimum_speed_for_error(
-    max_moment_request: f64,
-    coefficient: f64,
-    e_max: f64,
-) -> Result<f64, FbwError> {
+    max_moment_request: Real,
+    coefficient: Real,
+    e_max: Real,
+) -> Result<Real, FbwError> {
     let m = positive("max_moment_request", max_moment_request.abs())?;
     let c = positive("coefficient", coefficient.abs())?;
     let excess = e_max - 1.0;
@@ -231,12 +232,16 @@ pub fn minimum_speed_for_error(
             reason: "must be finite and > 1",
         });
     }
-    Ok(libm::sqrt(m / (4.0 * c * excess)))
+    Ok(crate::math::sqrt(m / (4.0 * c * excess)))
 }
 
 /// The request scaled linearly from 1 at `n_min` to 0 at n = 0 (unchanged at and above
 /// n_min) [B §5.1]. Non-finite inputs return 0.
-pub fn fade_below_minimum_speed(moment_request: f64, speed_revps: f64, n_min_revps: f64) -> f64 {
+pub fn fade_below_minimum_speed(
+    moment_request: Real,
+    speed_revps: Real,
+    n_min_revps: Real,
+) -> Real {
     if !(moment_request.is_finite() && speed_revps.is_finite() && n_min_revps.is_finite()) {
         return 0.0;
     }

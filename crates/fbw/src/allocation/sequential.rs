@@ -17,6 +17,7 @@
 use super::clamp;
 use super::propellers::minimum_norm_allocation;
 use super::surfaces::{SurfaceCommand, SurfaceInversion};
+use crate::math::Real;
 use nalgebra::{SMatrix, SVector, Vector3};
 
 /// Result of [`sequential_allocation`].
@@ -25,11 +26,11 @@ pub struct SequentialAllocation<const K: usize> {
     /// Surface deflections and the moment expected from them.
     pub surfaces: SurfaceCommand,
     /// Propeller increments `p` (in the units of the columns of `C_p`), within bounds.
-    pub propeller_increment: SVector<f64, K>,
+    pub propeller_increment: SVector<Real, K>,
     /// Moment expected from the propellers, `C_p p` \[N·m\].
-    pub propeller_moment_b_nm: Vector3<f64>,
+    pub propeller_moment_b_nm: Vector3<Real>,
     /// `M_req − C_s δ − C_p p` \[N·m\] (non-finite request components count as 0).
-    pub unachieved_b_nm: Vector3<f64>,
+    pub unachieved_b_nm: Vector3<Real>,
     /// `C_p C_pᵀ` was singular (or `C_p` not finite): the propellers took nothing.
     pub propellers_unavailable: bool,
 }
@@ -38,12 +39,12 @@ pub struct SequentialAllocation<const K: usize> {
 #[allow(clippy::too_many_arguments)]
 pub fn sequential_allocation<const K: usize>(
     surfaces: &SurfaceInversion,
-    propeller_effectiveness: &SMatrix<f64, 3, K>,
-    propeller_min: &SVector<f64, K>,
-    propeller_max: &SVector<f64, K>,
-    moment_request_b_nm: &Vector3<f64>,
-    airspeed_measured_mps: f64,
-    density_kgpm3: f64,
+    propeller_effectiveness: &SMatrix<Real, 3, K>,
+    propeller_min: &SVector<Real, K>,
+    propeller_max: &SVector<Real, K>,
+    moment_request_b_nm: &Vector3<Real>,
+    airspeed_measured_mps: Real,
+    density_kgpm3: Real,
     passes: u8,
 ) -> SequentialAllocation<K> {
     let request = moment_request_b_nm.map(|m| if m.is_finite() { m } else { 0.0 });
@@ -54,9 +55,9 @@ pub fn sequential_allocation<const K: usize>(
     } else {
         SMatrix::zeros()
     };
-    let mut deflection = Vector3::<f64>::zeros();
+    let mut deflection = Vector3::<Real>::zeros();
     let mut saturated = [false; 3];
-    let mut p = SVector::<f64, K>::zeros();
+    let mut p = SVector::<Real, K>::zeros();
     let mut propellers_unavailable = !c_p_ok;
     for _ in 0..passes.max(1) {
         let remainder = request - effectiveness.component_mul(&deflection) - c_p * p;

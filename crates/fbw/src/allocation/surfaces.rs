@@ -30,6 +30,7 @@
 //! `±δ_max`; the moment the surfaces are then expected to give, `C(V_corr) δ`, is what the
 //! sequential scheme passes on ([`crate::allocation::sequential`]).
 use crate::error::{non_negative, positive};
+use crate::math::Real;
 use crate::FbwError;
 use nalgebra::Vector3;
 
@@ -37,11 +38,11 @@ use super::clamp;
 
 /// Mean and variance of the gain error `E = (V_m/V)²` for true airspeed `airspeed_mps`
 /// > 0 and pitot noise variance `noise_variance_m2ps2` [B 4.4]; NaN for V ≤ 0.
-pub fn pitot_gain_error_statistics(airspeed_mps: f64, noise_variance_m2ps2: f64) -> (f64, f64) {
+pub fn pitot_gain_error_statistics(airspeed_mps: Real, noise_variance_m2ps2: Real) -> (Real, Real) {
     let v2 = airspeed_mps * airspeed_mps;
     let r = noise_variance_m2ps2;
     if !(airspeed_mps > 0.0 && v2.is_finite() && r >= 0.0 && r.is_finite()) {
-        return (f64::NAN, f64::NAN);
+        return (Real::NAN, Real::NAN);
     }
     ((v2 + r) / v2, 2.0 * r * (2.0 * v2 + r) / (v2 * v2))
 }
@@ -50,10 +51,10 @@ pub fn pitot_gain_error_statistics(airspeed_mps: f64, noise_variance_m2ps2: f64)
 /// with `n_sigma` (≥ 0) standard deviations of pitot noise of variance
 /// `noise_variance_m2ps2` (≥ 0) [B 4.5].
 pub fn minimum_surface_airspeed_mps(
-    noise_variance_m2ps2: f64,
-    n_sigma: f64,
-    e_max: f64,
-) -> Result<f64, FbwError> {
+    noise_variance_m2ps2: Real,
+    n_sigma: Real,
+    e_max: Real,
+) -> Result<Real, FbwError> {
     let r = non_negative("noise_variance_m2ps2", noise_variance_m2ps2)?;
     let n = non_negative("n_sigma", n_sigma)?;
     let excess = e_max - 1.0;
@@ -64,53 +65,53 @@ pub fn minimum_surface_airspeed_mps(
             reason: "must be finite and > 1",
         });
     }
-    let v2 =
-        n * r * (2.0 * n + libm::sqrt(4.0 * n * n + 2.0 * excess * excess)) / (excess * excess);
-    Ok(libm::sqrt(v2))
+    let v2 = n * r * (2.0 * n + crate::math::sqrt(4.0 * n * n + 2.0 * excess * excess))
+        / (excess * excess);
+    Ok(crate::math::sqrt(v2))
 }
 
 /// Parameters of the surface inversion (validated by [`SurfaceInversion::new`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SurfaceInversion {
     /// Wing reference area A \[m²\] (> 0).
-    pub wing_area_m2: f64,
+    pub wing_area_m2: Real,
     /// Reference span b \[m\] (> 0).
-    pub span_m: f64,
+    pub span_m: Real,
     /// `(c_ra, c_pe, c_yr)` \[1/rad\]: roll, pitch, yaw moment coefficient per rad of
     /// (ΔA, ΔE, ΔR), sign included; each non-zero.
-    pub moment_coefficients_per_rad: Vector3<f64>,
+    pub moment_coefficients_per_rad: Vector3<Real>,
     /// Deflection limits `(ΔA, ΔE, ΔR)_max` \[rad\] (≥ 0, symmetric).
-    pub deflection_limits_rad: Vector3<f64>,
+    pub deflection_limits_rad: Vector3<Real>,
     /// Pitot noise variance R \[m²/s²\] (≥ 0) of the airspeed the inversion is given.
-    pub pitot_noise_variance_m2ps2: f64,
+    pub pitot_noise_variance_m2ps2: Real,
     /// Safety factor n_σ (≥ 0) of the threshold `V_min + n_σ √R`.
-    pub n_sigma: f64,
+    pub n_sigma: Real,
     /// Minimum usable airspeed V_min \[m/s\] (≥ 0), e.g. [`minimum_surface_airspeed_mps`].
-    pub min_airspeed_mps: f64,
+    pub min_airspeed_mps: Real,
     /// Width of the blend from the fixed to the scheduled gain \[m/s\] (≥ 0).
-    pub fade_width_mps: f64,
+    pub fade_width_mps: Real,
     /// Fixed diagonal inverse gain below the threshold \[rad/(N·m)\] (finite; 0 = idle).
-    pub low_speed_inverse_gain_rad_per_nm: Vector3<f64>,
+    pub low_speed_inverse_gain_rad_per_nm: Vector3<Real>,
 }
 
 /// Surface command of one step.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SurfaceCommand {
     /// `(ΔA, ΔE, ΔR)` \[rad\], within the deflection limits.
-    pub deflection_rad: Vector3<f64>,
+    pub deflection_rad: Vector3<Real>,
     /// Scheduled effectiveness `(C_ra, C_pe, C_yr)` at the corrected airspeed \[N·m/rad\].
-    pub effectiveness_nm_per_rad: Vector3<f64>,
+    pub effectiveness_nm_per_rad: Vector3<Real>,
     /// Moment expected from the deflections, `C · δ` \[N·m\], body axes.
-    pub moment_b_nm: Vector3<f64>,
+    pub moment_b_nm: Vector3<Real>,
     /// Weight of the scheduled inverse (0: fixed gain, 1: scheduled).
-    pub schedule_weight: f64,
+    pub schedule_weight: Real,
     /// Axes whose deflection was limited.
     pub saturated: [bool; 3],
 }
 
 impl SurfaceCommand {
     /// Aileron deflections `(ΔA_L, ΔA_R) = (−ΔA/2, ΔA/2)` \[rad\].
-    pub fn aileron_left_right_rad(&self) -> (f64, f64) {
+    pub fn aileron_left_right_rad(&self) -> (Real, Real) {
         (-0.5 * self.deflection_rad.x, 0.5 * self.deflection_rad.x)
     }
 }
@@ -152,17 +153,17 @@ impl SurfaceInversion {
     }
 
     /// Airspeed threshold `V_thr = V_min + n_σ √R` \[m/s\] of the measured airspeed.
-    pub fn threshold_airspeed_mps(&self) -> f64 {
-        self.min_airspeed_mps + self.n_sigma * libm::sqrt(self.pitot_noise_variance_m2ps2)
+    pub fn threshold_airspeed_mps(&self) -> Real {
+        self.min_airspeed_mps + self.n_sigma * crate::math::sqrt(self.pitot_noise_variance_m2ps2)
     }
 
     /// Effectiveness at the corrected airspeed, the inverse gain used and the schedule
     /// weight, for measured airspeed `airspeed_measured_mps` and density `density_kgpm3`.
     pub fn schedule(
         &self,
-        airspeed_measured_mps: f64,
-        density_kgpm3: f64,
-    ) -> (Vector3<f64>, Vector3<f64>, f64) {
+        airspeed_measured_mps: Real,
+        density_kgpm3: Real,
+    ) -> (Vector3<Real>, Vector3<Real>, Real) {
         let vm = airspeed_measured_mps;
         let rho = density_kgpm3;
         let usable = vm.is_finite() && rho.is_finite() && rho > 0.0;
@@ -207,9 +208,9 @@ impl SurfaceInversion {
     /// a non-finite component asks for 0).
     pub fn allocate(
         &self,
-        moment_request_b_nm: &Vector3<f64>,
-        airspeed_measured_mps: f64,
-        density_kgpm3: f64,
+        moment_request_b_nm: &Vector3<Real>,
+        airspeed_measured_mps: Real,
+        density_kgpm3: Real,
     ) -> SurfaceCommand {
         let (effectiveness, gain, weight) = self.schedule(airspeed_measured_mps, density_kgpm3);
         let mut deflection = Vector3::zeros();
@@ -232,7 +233,7 @@ impl SurfaceInversion {
 
     /// Deflection on axis `k` limited to `±δ_max` (0 if not finite), and whether it was
     /// limited.
-    pub(crate) fn limit(&self, k: usize, deflection_rad: f64) -> (f64, bool) {
+    pub(crate) fn limit(&self, k: usize, deflection_rad: Real) -> (Real, bool) {
         let max = self.deflection_limits_rad[k];
         if !deflection_rad.is_finite() {
             return (0.0, true);

@@ -64,6 +64,7 @@
 #![allow(clippy::needless_range_loop)] // index loops read like the matrix algebra they implement
 use super::clamp;
 use crate::error::{non_negative, positive};
+use crate::math::Real;
 use crate::FbwError;
 use nalgebra::{SMatrix, SVector};
 
@@ -72,24 +73,24 @@ pub const DEFAULT_MAX_ITERATIONS: u16 = 100;
 
 /// Relative tolerance on the Lagrange multipliers (against the size of the terms that
 /// make up the gradient), below which a slightly negative multiplier counts as zero.
-const MULTIPLIER_TOLERANCE: f64 = 1.0e-10;
+const MULTIPLIER_TOLERANCE: Real = 1.0e-10;
 
 /// Weights and limits of the allocator (validated by [`WlsAllocator::new`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WlsSettings<const M: usize, const N: usize> {
     /// Diagonal of `W_v` (≥ 0; 0 drops an axis), per virtual-control unit.
-    pub virtual_weights: SVector<f64, M>,
+    pub virtual_weights: SVector<Real, M>,
     /// Diagonal of `W_u` (> 0), per actuator unit.
-    pub actuator_weights: SVector<f64, N>,
+    pub actuator_weights: SVector<Real, N>,
     /// Weight γ > 0 of the secondary objective.
-    pub gamma: f64,
+    pub gamma: Real,
     /// Iteration cap (≥ 1); each iteration is one subproblem solve.
     pub max_iterations: u16,
 }
 
 impl<const M: usize, const N: usize> WlsSettings<M, N> {
     /// Unit weights, the given γ and [`DEFAULT_MAX_ITERATIONS`].
-    pub fn uniform(gamma: f64) -> Self {
+    pub fn uniform(gamma: Real) -> Self {
         Self {
             virtual_weights: SVector::repeat(1.0),
             actuator_weights: SVector::repeat(1.0),
@@ -104,15 +105,15 @@ impl<const M: usize, const N: usize> WlsSettings<M, N> {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ActuatorLimits<const N: usize> {
     /// Lower position limit `u_min` \[u\] (may be −∞).
-    pub position_min: SVector<f64, N>,
+    pub position_min: SVector<Real, N>,
     /// Upper position limit `u_max` \[u\] (may be +∞).
-    pub position_max: SVector<f64, N>,
+    pub position_max: SVector<Real, N>,
     /// Rate limit `u̇_max` \[u/s\] (≥ 0; +∞ for none).
-    pub rate_max_per_s: SVector<f64, N>,
+    pub rate_max_per_s: SVector<Real, N>,
     /// Current position `u_prev` \[u\] (the measured position or the last command).
-    pub position: SVector<f64, N>,
+    pub position: SVector<Real, N>,
     /// Preferred position `u_pref` \[u\] of the secondary objective.
-    pub preferred: SVector<f64, N>,
+    pub preferred: SVector<Real, N>,
     /// Actuators that have failed: held at their position, not allocated.
     pub failed: [bool; N],
 }
@@ -120,7 +121,7 @@ pub struct ActuatorLimits<const N: usize> {
 impl<const N: usize> ActuatorLimits<N> {
     /// All actuators `|u| ≤ limit`, `|u̇| ≤ rate_max_per_s`, at position 0, preferring 0,
     /// none failed.
-    pub fn symmetric(limit: f64, rate_max_per_s: f64) -> Self {
+    pub fn symmetric(limit: Real, rate_max_per_s: Real) -> Self {
         Self {
             position_min: SVector::repeat(-limit),
             position_max: SVector::repeat(limit),
@@ -133,13 +134,13 @@ impl<const N: usize> ActuatorLimits<N> {
 
     /// The bounds `[u_lo, u_hi]` of one step of `dt_s` for actuator `i` (see the module
     /// header), or `None` if its position limits are unusable.
-    pub fn step_bounds(&self, i: usize, dt_s: f64) -> Option<(f64, f64)> {
+    pub fn step_bounds(&self, i: usize, dt_s: Real) -> Option<(Real, Real)> {
         let pmin = *self.position_min.get(i)?;
         let pmax = *self.position_max.get(i)?;
-        if pmin.is_nan() || pmax.is_nan() || pmin > pmax || pmin == f64::INFINITY {
+        if pmin.is_nan() || pmax.is_nan() || pmin > pmax || pmin == Real::INFINITY {
             return None;
         }
-        if pmax == f64::NEG_INFINITY {
+        if pmax == Real::NEG_INFINITY {
             return None;
         }
         let pos = self.position[i];
@@ -190,15 +191,15 @@ pub enum ActuatorRole {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Allocation<const M: usize, const N: usize> {
     /// Actuator commands `u` \[u\], finite and within `[lower, upper]`.
-    pub command: SVector<f64, N>,
+    pub command: SVector<Real, N>,
     /// Achieved virtual control `B u` (columns of excluded actuators left out).
-    pub achieved: SVector<f64, M>,
+    pub achieved: SVector<Real, M>,
     /// Unachieved part `v − B u` (0 on ignored axes).
-    pub unachieved: SVector<f64, M>,
+    pub unachieved: SVector<Real, M>,
     /// Step bounds `u_lo` used (position and rate limits combined).
-    pub lower: SVector<f64, N>,
+    pub lower: SVector<Real, N>,
     /// Step bounds `u_hi` used.
-    pub upper: SVector<f64, N>,
+    pub upper: SVector<Real, N>,
     /// Role of each actuator at the end.
     pub roles: [ActuatorRole; N],
     /// Axes whose request was not finite and which were ignored.
@@ -213,8 +214,8 @@ pub struct Allocation<const M: usize, const N: usize> {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WlsAllocator<const M: usize, const N: usize> {
     settings: WlsSettings<M, N>,
-    sqrt_gamma: f64,
-    last_command: [f64; N],
+    sqrt_gamma: Real,
+    last_command: [Real; N],
     last_side: [i8; N],
 }
 
@@ -225,7 +226,7 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
             non_negative("virtual_weights", w)?;
         }
         let gamma = positive("gamma", settings.gamma)?;
-        let sqrt_gamma = libm::sqrt(gamma);
+        let sqrt_gamma = crate::math::sqrt(gamma);
         for &w in settings.actuator_weights.iter() {
             positive("actuator_weights", w)?;
             let diagonal = sqrt_gamma * w;
@@ -247,7 +248,7 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
         Ok(Self {
             settings,
             sqrt_gamma,
-            last_command: [f64::NAN; N],
+            last_command: [Real::NAN; N],
             last_side: [0; N],
         })
     }
@@ -260,7 +261,7 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
     /// Forgets the warm start (the next step starts from the actuator positions, all
     /// free).
     pub fn reset(&mut self) {
-        self.last_command = [f64::NAN; N];
+        self.last_command = [Real::NAN; N];
         self.last_side = [0; N];
     }
 
@@ -268,18 +269,18 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
     /// actuator limits and state `limits`. See the module header.
     pub fn allocate(
         &mut self,
-        b: &SMatrix<f64, M, N>,
-        request: &SVector<f64, M>,
+        b: &SMatrix<Real, M, N>,
+        request: &SVector<Real, M>,
         limits: &ActuatorLimits<N>,
-        dt_s: f64,
+        dt_s: Real,
     ) -> Allocation<M, N> {
         let gamma = self.settings.gamma;
         let w_u = &self.settings.actuator_weights;
 
         // Axes.
         let mut ignored_axes = [false; M];
-        let mut w_v = [0.0_f64; M];
-        let mut v = [0.0_f64; M];
+        let mut w_v = [0.0 as Real; M];
+        let mut v = [0.0 as Real; M];
         for j in 0..M {
             if request[j].is_finite() {
                 v[j] = request[j];
@@ -290,10 +291,10 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
         }
 
         // Actuators: bounds, roles, start point, preferred positions.
-        let mut lower = [0.0_f64; N];
-        let mut upper = [0.0_f64; N];
-        let mut u = [0.0_f64; N];
-        let mut pref = [0.0_f64; N];
+        let mut lower = [0.0 as Real; N];
+        let mut upper = [0.0 as Real; N];
+        let mut u = [0.0 as Real; N];
+        let mut pref = [0.0 as Real; N];
         let mut roles = [ActuatorRole::Free; N];
         let mut movable = [false; N];
         let mut side = [0_i8; N];
@@ -403,7 +404,7 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                     break;
                 };
                 // Ratio test: the longest step toward the solution that stays feasible.
-                let mut alpha = 1.0_f64;
+                let mut alpha = 1.0 as Real;
                 let mut blocking: Option<(usize, i8)> = None;
                 for c in 0..nf {
                     let i = free[c];
@@ -441,8 +442,8 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                 }
             }
             // Multipliers of the actuators held on a bound.
-            let mut residual = [0.0_f64; M];
-            let mut magnitude = [0.0_f64; M];
+            let mut residual = [0.0 as Real; M];
+            let mut magnitude = [0.0 as Real; M];
             for j in 0..M {
                 let mut s = -v[j];
                 let mut m = v[j].abs();
@@ -455,7 +456,7 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                 residual[j] = s;
                 magnitude[j] = m;
             }
-            let mut most_negative = 0.0_f64;
+            let mut most_negative = 0.0 as Real;
             let mut release: Option<usize> = None;
             let mut overflow = false;
             for i in 0..N {
@@ -475,7 +476,7 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                     overflow = true;
                     break;
                 }
-                let tolerance = MULTIPLIER_TOLERANCE * scale + f64::MIN_POSITIVE;
+                let tolerance = MULTIPLIER_TOLERANCE * scale + Real::MIN_POSITIVE;
                 if lambda < -tolerance && lambda < most_negative {
                     most_negative = lambda;
                     release = Some(i);
@@ -495,7 +496,7 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
         }
 
         // Outputs.
-        let mut command = SVector::<f64, N>::zeros();
+        let mut command = SVector::<Real, N>::zeros();
         for i in 0..N {
             let c = clamp(u[i], lower[i], upper[i]);
             command[i] = if c.is_finite() {
@@ -513,12 +514,12 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                 self.last_command[i] = command[i];
                 self.last_side[i] = side[i];
             } else {
-                self.last_command[i] = f64::NAN;
+                self.last_command[i] = Real::NAN;
                 self.last_side[i] = 0;
             }
         }
-        let mut achieved = SVector::<f64, M>::zeros();
-        let mut unachieved = SVector::<f64, M>::zeros();
+        let mut achieved = SVector::<Real, M>::zeros();
+        let mut unachieved = SVector::<Real, M>::zeros();
         for j in 0..M {
             let mut s = 0.0;
             for i in 0..N {
@@ -547,22 +548,22 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
     /// overflowed.
     fn solve_free(
         &self,
-        b: &SMatrix<f64, M, N>,
+        b: &SMatrix<Real, M, N>,
         free: &[usize; N],
         nf: usize,
-        rhs: &[f64; M],
-        w_v: &[f64; M],
-        pref: &[f64; N],
-    ) -> Option<[f64; N]> {
-        let mut r = [[0.0_f64; N]; N];
-        let mut z = [0.0_f64; N];
+        rhs: &[Real; M],
+        w_v: &[Real; M],
+        pref: &[Real; N],
+    ) -> Option<[Real; N]> {
+        let mut r = [[0.0 as Real; N]; N];
+        let mut z = [0.0 as Real; N];
         for c in 0..nf {
             let i = free[c];
             let d = self.sqrt_gamma * self.settings.actuator_weights[i];
             r[c][c] = d;
             z[c] = d * pref[i];
         }
-        let mut row = [0.0_f64; N];
+        let mut row = [0.0 as Real; N];
         for j in 0..M {
             if w_v[j] == 0.0 {
                 continue;
@@ -575,7 +576,7 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                 if row[c] == 0.0 {
                     continue;
                 }
-                let h = libm::hypot(r[c][c], row[c]);
+                let h = crate::math::hypot(r[c][c], row[c]);
                 let (cs, sn) = (r[c][c] / h, row[c] / h);
                 r[c][c] = h;
                 row[c] = 0.0;
@@ -589,7 +590,7 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                 t = cs * t - sn * zc;
             }
         }
-        let mut x = [0.0_f64; N];
+        let mut x = [0.0 as Real; N];
         for c in (0..nf).rev() {
             let mut s = z[c];
             for k in (c + 1)..nf {

@@ -23,18 +23,19 @@
 //! linearly with frequency. Requires d ≥ 1.5 (f₀ < 1/(3T)) and a delay line of
 //! `N ≥ n + 1` past samples.
 use super::{check_frequency, Filter, SampleHealth};
+use crate::math::Real;
 use crate::FbwError;
 
 /// Delayed-sample band-stop with a null at f₀ (delay line of `N` samples).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DelayBandStop<const N: usize> {
-    history: [f64; N],
+    history: [Real; N],
     newest: usize,
     span: usize,
-    outer_weight: f64,
-    inner_weight: f64,
-    centre_hz: f64,
-    output: f64,
+    outer_weight: Real,
+    inner_weight: Real,
+    centre_hz: Real,
+    output: Real,
     health: SampleHealth,
 }
 
@@ -43,13 +44,13 @@ impl<const N: usize> DelayBandStop<N> {
 
     /// Band-stop with its null at `centre_hz`, sampled every `sample_period_s`, starting at
     /// rest. Fails if `f₀ ≥ 1/(3T)` or the delay line `N` is shorter than `n + 1`.
-    pub fn new(centre_hz: f64, sample_period_s: f64) -> Result<Self, FbwError> {
+    pub fn new(centre_hz: Real, sample_period_s: Real) -> Result<Self, FbwError> {
         #[allow(clippy::let_unit_value)]
         let () = Self::CAPACITY_OK;
         check_frequency("centre_hz", centre_hz, sample_period_s, 1.0 / 3.0)?;
         let half_period_samples = 0.5 / (centre_hz * sample_period_s);
-        let n_real = libm::round(half_period_samples);
-        if n_real + 1.0 > N as f64 {
+        let n_real = crate::math::round(half_period_samples);
+        if n_real + 1.0 > N as Real {
             return Err(FbwError::InvalidParameter {
                 parameter: "centre_hz",
                 value: centre_hz,
@@ -59,9 +60,9 @@ impl<const N: usize> DelayBandStop<N> {
         }
         // 2 ≤ n ≤ N − 1: exact in usize.
         let n = n_real as usize;
-        let omega = 2.0 * core::f64::consts::PI * centre_hz * sample_period_s;
-        let c_outer = libm::cos(omega * (n as f64 + 1.0) / 2.0);
-        let c_inner = libm::cos(omega * (n as f64 - 1.0) / 2.0);
+        let omega = 2.0 * crate::math::consts::PI * centre_hz * sample_period_s;
+        let c_outer = crate::math::cos(omega * (n as Real + 1.0) / 2.0);
+        let c_inner = crate::math::cos(omega * (n as Real - 1.0) / 2.0);
         let outer_weight = 0.5 * c_inner / (c_inner - c_outer);
         Ok(Self {
             history: [0.0; N],
@@ -81,28 +82,28 @@ impl<const N: usize> DelayBandStop<N> {
     }
 
     /// Weights `(α, β)` of the outer (0, n+1) and inner (1, n) tap pairs.
-    pub fn weights(&self) -> (f64, f64) {
+    pub fn weights(&self) -> (Real, Real) {
         (self.outer_weight, self.inner_weight)
     }
 
     /// Group delay (n + 1)/2 \[samples\].
-    pub fn delay_samples(&self) -> f64 {
-        (self.span as f64 + 1.0) / 2.0
+    pub fn delay_samples(&self) -> Real {
+        (self.span as Real + 1.0) / 2.0
     }
 
     /// Centre (null) frequency f₀ \[Hz\].
-    pub fn centre_hz(&self) -> f64 {
+    pub fn centre_hz(&self) -> Real {
         self.centre_hz
     }
 
-    fn past(&self, samples_back: usize) -> f64 {
+    fn past(&self, samples_back: usize) -> Real {
         // samples_back ≤ n < N: x[k−1−samples_back]
         self.history[(self.newest + N - samples_back % N) % N]
     }
 }
 
 impl<const N: usize> Filter for DelayBandStop<N> {
-    fn update(&mut self, input: f64) -> f64 {
+    fn update(&mut self, input: Real) -> Real {
         if !input.is_finite() {
             self.health.reject();
             return self.output;
@@ -122,7 +123,7 @@ impl<const N: usize> Filter for DelayBandStop<N> {
         self.output
     }
 
-    fn reset(&mut self, input: f64) {
+    fn reset(&mut self, input: Real) {
         if input.is_finite() {
             self.history = [input; N];
             self.output = input;
@@ -130,7 +131,7 @@ impl<const N: usize> Filter for DelayBandStop<N> {
         self.health = SampleHealth::default();
     }
 
-    fn output(&self) -> f64 {
+    fn output(&self) -> Real {
         self.output
     }
 

@@ -14,16 +14,17 @@
 //! with the Jury conditions `|a2| < 1`, `|a1| < 1 + a2`. The steady state of a constant
 //! input x₀ is `y = H(1) x₀`, `s2 = (b2 − a2 H(1)) x₀`, `s1 = (b1 − a1 H(1)) x₀ + s2`.
 use super::{Filter, SampleHealth};
+use crate::math::Real;
 use crate::FbwError;
 
 /// A stable second-order IIR section.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Biquad {
-    b: [f64; 3],
-    a: [f64; 2],
-    s1: f64,
-    s2: f64,
-    output: f64,
+    b: [Real; 3],
+    a: [Real; 2],
+    s1: Real,
+    s2: Real,
+    output: Real,
     health: SampleHealth,
 }
 
@@ -31,7 +32,7 @@ impl Biquad {
     /// Section with numerator `b = [b0, b1, b2]` and denominator `a = [a0, a1, a2]`
     /// (divided through by `a0 ≠ 0`), starting at rest. Fails on non-finite coefficients
     /// or poles on or outside the unit circle.
-    pub fn from_coefficients(b: [f64; 3], a: [f64; 3]) -> Result<Self, FbwError> {
+    pub fn from_coefficients(b: [Real; 3], a: [Real; 3]) -> Result<Self, FbwError> {
         for (parameter, value) in [
             ("b0", b[0]),
             ("b1", b[1]),
@@ -75,24 +76,24 @@ impl Biquad {
     }
 
     /// Normalized numerator `[b0, b1, b2]`.
-    pub fn numerator(&self) -> [f64; 3] {
+    pub fn numerator(&self) -> [Real; 3] {
         self.b
     }
 
     /// Normalized denominator `[1, a1, a2]`.
-    pub fn denominator(&self) -> [f64; 3] {
+    pub fn denominator(&self) -> [Real; 3] {
         [1.0, self.a[0], self.a[1]]
     }
 
     /// DC gain `H(1) = (b0 + b1 + b2) / (1 + a1 + a2)` (finite: the poles are inside the
     /// unit circle).
-    pub fn dc_gain(&self) -> f64 {
+    pub fn dc_gain(&self) -> Real {
         (self.b[0] + self.b[1] + self.b[2]) / (1.0 + self.a[0] + self.a[1])
     }
 }
 
 impl Filter for Biquad {
-    fn update(&mut self, input: f64) -> f64 {
+    fn update(&mut self, input: Real) -> Real {
         let y = self.b[0] * input + self.s1;
         let s1 = self.b[1] * input - self.a[0] * y + self.s2;
         let s2 = self.b[2] * input - self.a[1] * y;
@@ -107,7 +108,7 @@ impl Filter for Biquad {
         self.output
     }
 
-    fn reset(&mut self, input: f64) {
+    fn reset(&mut self, input: Real) {
         let g = self.dc_gain();
         let y = g * input;
         let s2 = (self.b[2] - self.a[1] * g) * input;
@@ -120,7 +121,7 @@ impl Filter for Biquad {
         self.health = SampleHealth::default();
     }
 
-    fn output(&self) -> f64 {
+    fn output(&self) -> Real {
         self.output
     }
 

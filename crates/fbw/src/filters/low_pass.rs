@@ -22,27 +22,28 @@
 //! [B §6.6] on the pitot airspeed).
 use super::{Filter, SampleHealth};
 use crate::error::{non_negative, positive};
+use crate::math::Real;
 use crate::FbwError;
 
 /// First-order low-pass `1 / (τ s + 1)`, pole-matched (see the module header).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LowPass {
-    pole: f64,
-    time_constant_s: f64,
-    output: f64,
+    pole: Real,
+    time_constant_s: Real,
+    output: Real,
     health: SampleHealth,
 }
 
 impl LowPass {
     /// Low-pass with time constant `time_constant_s` ≥ 0 at sample period
     /// `sample_period_s` > 0, starting at rest (output 0).
-    pub fn new(time_constant_s: f64, sample_period_s: f64) -> Result<Self, FbwError> {
+    pub fn new(time_constant_s: Real, sample_period_s: Real) -> Result<Self, FbwError> {
         let tau = non_negative("time_constant_s", time_constant_s)?;
         let dt = positive("sample_period_s", sample_period_s)?;
         let pole = if tau == 0.0 {
             0.0
         } else {
-            libm::exp(-dt / tau)
+            crate::math::exp(-dt / tau)
         };
         Ok(Self {
             pole,
@@ -54,30 +55,30 @@ impl LowPass {
 
     /// Low-pass with cut-off (−3 dB of the continuous filter) at `cutoff_hz`:
     /// τ = 1 / (2π f_c).
-    pub fn from_cutoff_hz(cutoff_hz: f64, sample_period_s: f64) -> Result<Self, FbwError> {
+    pub fn from_cutoff_hz(cutoff_hz: Real, sample_period_s: Real) -> Result<Self, FbwError> {
         let fc = positive("cutoff_hz", cutoff_hz)?;
-        Self::new(1.0 / (2.0 * core::f64::consts::PI * fc), sample_period_s)
+        Self::new(1.0 / (2.0 * crate::math::consts::PI * fc), sample_period_s)
     }
 
     /// Low-pass with 10–90 % step rise time `rise_time_s`: τ = t_r / ln 9.
-    pub fn from_rise_time_s(rise_time_s: f64, sample_period_s: f64) -> Result<Self, FbwError> {
+    pub fn from_rise_time_s(rise_time_s: Real, sample_period_s: Real) -> Result<Self, FbwError> {
         let tr = positive("rise_time_s", rise_time_s)?;
-        Self::new(tr / libm::log(9.0), sample_period_s)
+        Self::new(tr / crate::math::log(9.0), sample_period_s)
     }
 
     /// Discrete pole `a = e^{−T/τ}`.
-    pub fn pole(&self) -> f64 {
+    pub fn pole(&self) -> Real {
         self.pole
     }
 
     /// Time constant τ \[s\].
-    pub fn time_constant_s(&self) -> f64 {
+    pub fn time_constant_s(&self) -> Real {
         self.time_constant_s
     }
 }
 
 impl Filter for LowPass {
-    fn update(&mut self, input: f64) -> f64 {
+    fn update(&mut self, input: Real) -> Real {
         let next = self.output + (1.0 - self.pole) * (input - self.output);
         if input.is_finite() && next.is_finite() {
             self.output = next;
@@ -88,14 +89,14 @@ impl Filter for LowPass {
         self.output
     }
 
-    fn reset(&mut self, input: f64) {
+    fn reset(&mut self, input: Real) {
         if input.is_finite() {
             self.output = input;
         }
         self.health = SampleHealth::default();
     }
 
-    fn output(&self) -> f64 {
+    fn output(&self) -> Real {
         self.output
     }
 
@@ -108,13 +109,13 @@ impl Filter for LowPass {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Washout {
     low_pass: LowPass,
-    output: f64,
+    output: Real,
 }
 
 impl Washout {
     /// Washout with time constant `time_constant_s` ≥ 0 at sample period
     /// `sample_period_s` > 0, starting at rest (steady input 0, output 0).
-    pub fn new(time_constant_s: f64, sample_period_s: f64) -> Result<Self, FbwError> {
+    pub fn new(time_constant_s: Real, sample_period_s: Real) -> Result<Self, FbwError> {
         Ok(Self {
             low_pass: LowPass::new(time_constant_s, sample_period_s)?,
             output: 0.0,
@@ -122,13 +123,13 @@ impl Washout {
     }
 
     /// Discrete pole `a = e^{−T/τ}`.
-    pub fn pole(&self) -> f64 {
+    pub fn pole(&self) -> Real {
         self.low_pass.pole()
     }
 }
 
 impl Filter for Washout {
-    fn update(&mut self, input: f64) -> f64 {
+    fn update(&mut self, input: Real) -> Real {
         let low = self.low_pass.update(input);
         if !self.low_pass.health().holding {
             let next = input - low;
@@ -139,12 +140,12 @@ impl Filter for Washout {
         self.output
     }
 
-    fn reset(&mut self, input: f64) {
+    fn reset(&mut self, input: Real) {
         self.low_pass.reset(input);
         self.output = 0.0;
     }
 
-    fn output(&self) -> f64 {
+    fn output(&self) -> Real {
         self.output
     }
 

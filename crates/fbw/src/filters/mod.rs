@@ -19,6 +19,7 @@
 //! its previous output and counts the sample in [`SampleHealth`]. The same happens when a
 //! finite input would overflow the state to ±∞. A filter constructed with valid
 //! parameters therefore only ever outputs finite values.
+use crate::math::Real;
 mod band_stop;
 mod biquad;
 mod low_pass;
@@ -55,12 +56,12 @@ impl SampleHealth {
 pub trait Filter {
     /// Takes the next input sample and returns the output at this sample. A non-finite
     /// input leaves the state unchanged and returns the previous output.
-    fn update(&mut self, input: f64) -> f64;
+    fn update(&mut self, input: Real) -> Real;
     /// Sets the state to the steady state of a constant input `input` (a non-finite
     /// value is ignored) and clears the [`SampleHealth`] counters.
-    fn reset(&mut self, input: f64);
+    fn reset(&mut self, input: Real);
     /// The output of the last `update` (or the steady-state output after `reset`).
-    fn output(&self) -> f64;
+    fn output(&self) -> Real;
     /// Rejected-sample counters.
     fn health(&self) -> SampleHealth;
 }
@@ -68,9 +69,9 @@ pub trait Filter {
 /// Checks a sample period `T > 0` and a frequency `0 < f < f_max · (1 / T)`.
 pub(crate) fn check_frequency(
     parameter: &'static str,
-    frequency_hz: f64,
-    sample_period_s: f64,
-    max_fraction_of_sample_rate: f64,
+    frequency_hz: Real,
+    sample_period_s: Real,
+    max_fraction_of_sample_rate: Real,
 ) -> Result<(), crate::FbwError> {
     crate::error::positive("sample_period_s", sample_period_s)?;
     crate::error::positive(parameter, frequency_hz)?;

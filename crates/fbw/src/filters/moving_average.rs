@@ -10,15 +10,16 @@
 //! white noise of variance σ² the output variance is σ²/W. DC gain 1, nulls at the
 //! multiples of `1/(W T)`, delay (W − 1)/2 samples.
 use super::{Filter, SampleHealth};
+use crate::math::Real;
 
 /// Mean of the last `W` accepted samples (`W ≥ 1`, checked at compile time).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MovingAverage<const W: usize> {
-    window: [f64; W],
+    window: [Real; W],
     oldest: usize,
-    sum: f64,
+    sum: Real,
     since_resum: usize,
-    output: f64,
+    output: Real,
     health: SampleHealth,
 }
 
@@ -52,7 +53,7 @@ impl<const W: usize> MovingAverage<W> {
 }
 
 impl<const W: usize> Filter for MovingAverage<W> {
-    fn update(&mut self, input: f64) -> f64 {
+    fn update(&mut self, input: Real) -> Real {
         let slot = self.oldest % W;
         let sum = self.sum - self.window[slot] + input;
         if !(input.is_finite() && sum.is_finite()) {
@@ -67,27 +68,27 @@ impl<const W: usize> Filter for MovingAverage<W> {
             self.since_resum = 0;
             // Exact re-sum; kept only if it does not overflow (it can, in another order,
             // where the running sum did not).
-            let resum: f64 = self.window.iter().sum();
+            let resum: Real = self.window.iter().sum();
             if resum.is_finite() {
                 self.sum = resum;
             }
         }
-        self.output = self.sum / W as f64;
+        self.output = self.sum / W as Real;
         self.health.accept();
         self.output
     }
 
-    fn reset(&mut self, input: f64) {
-        if input.is_finite() && (input * W as f64).is_finite() {
+    fn reset(&mut self, input: Real) {
+        if input.is_finite() && (input * W as Real).is_finite() {
             self.window = [input; W];
-            self.sum = input * W as f64;
+            self.sum = input * W as Real;
             self.output = input;
             self.since_resum = 0;
         }
         self.health = SampleHealth::default();
     }
 
-    fn output(&self) -> f64 {
+    fn output(&self) -> Real {
         self.output
     }
 

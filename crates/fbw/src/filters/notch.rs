@@ -23,32 +23,33 @@
 //! frequency ω has the gain of the continuous notch at `K tan(ωT/2)`.
 use super::{check_frequency, Biquad, Filter, SampleHealth};
 use crate::error::positive;
+use crate::math::Real;
 use crate::FbwError;
 
 /// Pre-warped Tustin notch `(s² + ω₀²)/(s² + 2ζω₀ s + ω₀²)`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Notch {
     section: Biquad,
-    centre_hz: f64,
-    damping: f64,
+    centre_hz: Real,
+    damping: Real,
 }
 
 impl Notch {
     /// The notch of [B 6.8] (ζ = 1) at `centre_hz`, sampled every `sample_period_s`;
     /// requires `0 < f₀ < 1/(2T)`.
-    pub fn new(centre_hz: f64, sample_period_s: f64) -> Result<Self, FbwError> {
+    pub fn new(centre_hz: Real, sample_period_s: Real) -> Result<Self, FbwError> {
         Self::with_damping(centre_hz, 1.0, sample_period_s)
     }
 
     /// Notch with damping ζ > 0 (the −3 dB width of the continuous notch is 2ζω₀).
     pub fn with_damping(
-        centre_hz: f64,
-        damping: f64,
-        sample_period_s: f64,
+        centre_hz: Real,
+        damping: Real,
+        sample_period_s: Real,
     ) -> Result<Self, FbwError> {
         check_frequency("centre_hz", centre_hz, sample_period_s, 0.5)?;
         let zeta = positive("damping", damping)?;
-        let omega = libm::tan(core::f64::consts::PI * centre_hz * sample_period_s);
+        let omega = crate::math::tan(crate::math::consts::PI * centre_hz * sample_period_s);
         let o2 = omega * omega;
         let b = [1.0 + o2, 2.0 * (o2 - 1.0), 1.0 + o2];
         let a = [
@@ -64,12 +65,12 @@ impl Notch {
     }
 
     /// Centre frequency f₀ \[Hz\].
-    pub fn centre_hz(&self) -> f64 {
+    pub fn centre_hz(&self) -> Real {
         self.centre_hz
     }
 
     /// Damping ζ.
-    pub fn damping(&self) -> f64 {
+    pub fn damping(&self) -> Real {
         self.damping
     }
 
@@ -80,15 +81,15 @@ impl Notch {
 }
 
 impl Filter for Notch {
-    fn update(&mut self, input: f64) -> f64 {
+    fn update(&mut self, input: Real) -> Real {
         self.section.update(input)
     }
 
-    fn reset(&mut self, input: f64) {
+    fn reset(&mut self, input: Real) {
         self.section.reset(input);
     }
 
-    fn output(&self) -> f64 {
+    fn output(&self) -> Real {
         self.section.output()
     }
 
