@@ -32,7 +32,7 @@ use nalgebra::{Matrix3, Vector3};
 pub const GRAVITY_MPS2: Real = 9.80665;
 
 /// Parameters of the attitude level.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct AttitudeLevelParams {
     /// Reference models of roll, pitch (limits = attitude-command limits \[rad\]) and of
     /// the yaw rate (limit = yaw-rate limit \[rad/s\]).

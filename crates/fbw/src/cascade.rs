@@ -57,7 +57,7 @@ impl CascadeMode {
 }
 
 /// Everything the cascade needs (validated by [`Cascade::new`]).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct CascadeParams {
     /// What the pilot commands.
     pub mode: CascadeMode,

@@ -60,7 +60,7 @@ pub type VirtualControls = SVector<Real, VIRTUAL_CONTROLS>;
 pub type ActuatorVector = SVector<Real, ACTUATORS>;
 
 /// One engine of the on-board model (module header).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct EngineModel {
     /// Tilt pivot, body axes \[m\].
     pub pivot_b_m: Vector3<Real>,
@@ -95,7 +95,7 @@ pub struct EngineModel {
 }
 
 /// One surface of the on-board model (module header).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct SurfaceModel {
     /// `(c_l, c_m, c_n)` per radian.
     pub moment_coefficients_per_rad: Vector3<Real>,
@@ -110,7 +110,7 @@ pub struct SurfaceModel {
 }
 
 /// The vehicle as the FBW knows it.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct VehicleModel {
     /// Engines; the first `engine_count` are used.
     pub engines: [EngineModel; MAX_ENGINES],

@@ -57,7 +57,7 @@ pub const SATURATION_FRACTION: Real = 0.05;
 pub const SATURATION_FLOOR_NM: Real = 0.05;
 
 /// Weights of the allocation problem.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct AllocationParams {
     /// Weights of L, M, N \[1/(N·m)\] and X, Z \[1/N\].
     pub virtual_weights: [Real; VIRTUAL_CONTROLS],
@@ -79,7 +79,7 @@ pub struct AllocationParams {
 
 /// Surface scheduling on the pitot airspeed (module header of
 /// [`crate::effectiveness`]).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct SurfaceScheduleParams {
     /// Pitot noise variance R after filtering \[m²/s²\].
     pub pitot_noise_variance_m2ps2: Real,
@@ -90,7 +90,7 @@ pub struct SurfaceScheduleParams {
 }
 
 /// Airframe rate damping and pitch stiffness cancelled by the rate level.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct DampingParams {
     /// `c_lp`, `c_mq`, `c_nr` of the airframe (per `p b / 2V`, `q c̄ / 2V`, `r b / 2V`).
     pub coefficients: [Real; 3],
@@ -102,7 +102,7 @@ pub struct DampingParams {
 }
 
 /// Everything the inner loop needs (validated by [`InnerLoop::new`]).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct InnerLoopParams {
     /// The on-board effectiveness model.
     pub vehicle: VehicleModel,

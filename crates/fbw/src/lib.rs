@@ -94,11 +94,14 @@ pub mod cascade;
 pub mod effectiveness;
 mod error;
 pub mod filters;
+pub mod flight_record;
 pub mod inner_loop;
 pub mod math;
+pub mod parameter_block;
 pub mod rate_level;
 pub mod reference_model;
 pub mod velocity_level;
+mod wire;
 
 pub use error::FbwError;
 pub use math::Real;
@@ -112,5 +115,5 @@ pub(crate) fn finite_or(x: Real, fallback: Real) -> Real {
     }
 }
 
-/// Version of the FBW parameter layout this crate understands.
-pub const PARAMETER_LAYOUT_VERSION: u32 = 0;
+/// Version of the layout of the [`parameter_block`] this crate reads and writes.
+pub const PARAMETER_LAYOUT_VERSION: u32 = 1;

@@ -43,7 +43,7 @@ use crate::FbwError;
 use nalgebra::{Matrix3, Vector3};
 
 /// Parameters of the rate level.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct RateLevelParams {
     /// Inertia about the CG, body axes \[kg·m²\] (symmetric positive definite).
     pub inertia_kgm2: Matrix3<Real>,

@@ -17,7 +17,7 @@ use crate::math::Real;
 use crate::FbwError;
 
 /// Parameters of a [`ReferenceModel`].
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ReferenceModelParams {
     /// Natural frequency ω_n \[rad/s\].
     pub natural_frequency_radps: Real,

@@ -107,7 +107,7 @@ pub struct SchedulePoint {
 }
 
 /// Level-flight trims over airspeed, interpolated linearly (clamped at the ends).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct TransitionSchedule {
     points: [SchedulePoint; MAX_SCHEDULE_POINTS],
     len: usize,
@@ -167,12 +167,16 @@ impl TransitionSchedule {
         &self.points[..self.len]
     }
 
-    /// The schedule at `airspeed_mps` (a non-finite airspeed gives the first point).
+    /// The schedule at `airspeed_mps` (a non-finite airspeed gives the first point; the
+    /// empty schedule of `Default`, which [`VelocityLevel::new`] refuses, all zeros).
     pub fn at(&self, airspeed_mps: Real) -> SchedulePoint {
         let p = self.points();
         let v = airspeed_mps;
-        if !v.is_finite() || v <= p[0].airspeed_mps {
-            return p[0];
+        let Some(&first) = p.first() else {
+            return SchedulePoint::default();
+        };
+        if !v.is_finite() || v <= first.airspeed_mps {
+            return first;
         }
         for k in 1..p.len() {
             if v <= p[k].airspeed_mps {
@@ -198,7 +202,7 @@ impl TransitionSchedule {
 }
 
 /// Gains and limits of the velocity level.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct VelocityLevelParams {
     /// Mass \[kg\].
     pub mass_kg: Real,
@@ -377,6 +381,13 @@ impl VelocityLevel {
     pub fn new(params: VelocityLevelParams, dt_s: Real) -> Result<Self, FbwError> {
         positive("dt_s", dt_s)?;
         let p = &params;
+        if p.schedule.points().is_empty() {
+            return Err(FbwError::InvalidParameter {
+                parameter: "schedule points",
+                value: 0.0,
+                reason: "must be 1 … MAX_SCHEDULE_POINTS",
+            });
+        }
         for (name, v) in [
             ("mass_kg", p.mass_kg),
             ("gravity_mps2", p.gravity_mps2),

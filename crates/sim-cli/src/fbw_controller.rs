@@ -21,6 +21,7 @@ use fbw::cascade::{
     Cascade, CascadeEngagement, CascadeMode, CascadeParams, CascadePilot, CascadeSensors,
 };
 use fbw::effectiveness::{ActuatorVector, ACTUATORS, MAX_ENGINES, SURFACE_OFFSET, TILT_OFFSET};
+use fbw::flight_record;
 use fbw::inner_loop::{InnerLoopOutput, InnerMode};
 use fbw::velocity_level::{FlightPhase, VelocityLevelOutput};
 use fdm_core::tiltrotor::{Commands, MAX_ROTORS, MAX_SURFACES};
@@ -122,6 +123,15 @@ pub struct FbwController {
     mode: FbwMode,
     cascade: Cascade,
     initial: Commands,
+    /// The flight record being written ([`FbwController::record`]).
+    recording: Option<Recording>,
+}
+
+/// A flight record in memory ([`fbw::flight_record`]).
+#[derive(Clone, Debug, Default)]
+struct Recording {
+    bytes: Vec<u8>,
+    steps: u32,
 }
 
 fn nan_unless(valid: bool, x: f64) -> f64 {
@@ -155,6 +165,7 @@ impl FbwController {
             mode,
             cascade,
             initial: Commands::default(),
+            recording: None,
         })
     }
 
@@ -178,6 +189,29 @@ impl FbwController {
     /// The last inner-loop output.
     pub fn last_output(&self) -> Option<&InnerLoopOutput> {
         self.cascade.last_output().map(|o| &o.inner)
+    }
+
+    /// Records the flight from the next reset on: engagement, every step's sensors and
+    /// pilot inputs, and the commands ([`fbw::flight_record`]).
+    pub fn record(&mut self) {
+        self.recording = Some(Recording::default());
+    }
+
+    /// The flight record written so far (empty unless [`Self::record`] was called).
+    pub fn recording(&self) -> Vec<u8> {
+        let Some(r) = &self.recording else {
+            return Vec::new();
+        };
+        let mut bytes = r.bytes.clone();
+        if bytes.len() >= flight_record::HEADER_BYTES {
+            let _ = flight_record::write_header(r.steps, &mut bytes);
+        }
+        bytes
+    }
+
+    /// The cascade flown.
+    pub fn cascade(&self) -> &Cascade {
+        &self.cascade
     }
 }
 
@@ -253,7 +287,7 @@ impl Controller for FbwController {
     }
 
     fn reset(&mut self, setup: &ControllerSetup<'_>) {
-        self.cascade.reset(&CascadeEngagement {
+        let engagement = CascadeEngagement {
             actuators: actuator_vector(&setup.initial_commands),
             attitude_rad: [
                 setup.initial_attitude.roll_rad,
@@ -261,15 +295,39 @@ impl Controller for FbwController {
             ],
             airspeed_mps: setup.initial_airspeed_mps,
             altitude_m: setup.initial_altitude_m,
-        });
+        };
+        self.cascade.reset(&engagement);
         self.initial = setup.initial_commands;
+        if let Some(r) = self.recording.as_mut() {
+            let n = flight_record::HEADER_BYTES + flight_record::engagement_bytes();
+            r.bytes = vec![0; n];
+            r.steps = 0;
+            let ok = flight_record::write_header(0, &mut r.bytes).is_ok()
+                && flight_record::write_engagement(
+                    &engagement,
+                    &mut r.bytes[flight_record::HEADER_BYTES..],
+                )
+                .is_ok();
+            debug_assert!(ok, "buffer sized for the record");
+        }
     }
 
     fn step(&mut self, _t_s: f64, sensors: &SensorFrame, pilot: &PilotInput) -> Commands {
-        let out = self
-            .cascade
-            .step(&cascade_sensors(sensors), &cascade_pilot(pilot))
-            .inner;
+        let (sensors, pilot) = (cascade_sensors(sensors), cascade_pilot(pilot));
+        let full = self.cascade.step(&sensors, &pilot);
+        if let Some(r) = self.recording.as_mut() {
+            let step = flight_record::RecordedStep {
+                sensors,
+                pilot,
+                commands: flight_record::commands(&full),
+            };
+            let at = r.bytes.len();
+            r.bytes.resize(at + flight_record::step_bytes(), 0);
+            if flight_record::write_step(&step, &mut r.bytes[at..]).is_ok() {
+                r.steps += 1;
+            }
+        }
+        let out = full.inner;
         let mut cmd = self.initial;
         for i in 0..MAX_ENGINES.min(MAX_ROTORS) {
             cmd.rotor_speed_revps[i] = out.speed_cmd_revps[i];

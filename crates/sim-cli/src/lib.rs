@@ -51,6 +51,8 @@ pub mod fbw_controller;
 #[cfg(feature = "full")]
 pub mod fbw_robustness;
 #[cfg(feature = "full")]
+pub mod firmware_inputs;
+#[cfg(feature = "full")]
 pub mod input_loop;
 #[cfg(feature = "full")]
 pub mod linear_model;

@@ -66,6 +66,10 @@ enum Command {
     /// Design the FBW velocity level of an aircraft: LQR gains, Kalman observers, disk
     /// margins; --write puts them into its [fbw.velocity] section.
     Design(sim_cli::design_cli::DesignArgs),
+    /// Inputs of the processor-in-the-loop check: the FBW parameter block of a scenario's
+    /// aircraft and the record of its first seconds flown in SIL (sensors, pilot,
+    /// commands per step), for a flight computer to replay.
+    FirmwareInputs(sim_cli::firmware_inputs::FirmwareInputsArgs),
 }
 
 fn aircraft(files: Vec<PathBuf>) -> Result<bool, sim_cli::Error> {
@@ -147,6 +151,9 @@ fn main() -> ExitCode {
         Some(Command::Stitch(cmd)) => sim_cli::stitch_cli::run(cmd),
         Some(Command::Campaign(args)) => sim_cli::campaign_cli::campaign_command(args),
         Some(Command::Design(args)) => sim_cli::design_cli::run_design(args),
+        Some(Command::FirmwareInputs(args)) => {
+            sim_cli::firmware_inputs::firmware_inputs_command(args)
+        }
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,
