@@ -1,10 +1,21 @@
 /* Linker script of the firmware smoke program (ld.lld). The memory regions CODE and
- * RAM come from memory.x. Symbols used by the reset handler in src/rt.rs:
- *   _stack_top        initial main stack pointer (end of RAM, full-descending stack)
+ * RAM come from memory.x. Symbols used by src/rt.rs and src/stack.rs:
+ *   _stack_bottom     lowest address of the main stack (start of RAM)
+ *   _stack_top        initial main stack pointer (full-descending stack, 8-byte aligned)
  *   _sdata, _edata    .data in RAM, copied from _sidata (its load address in CODE)
  *   _sbss, _ebss      .bss in RAM, zeroed
- * All section boundaries are 4-byte aligned, the reset handler copies words. */
+ * All section boundaries are 4-byte aligned, the reset handler copies words.
+ *
+ * RAM layout: the stack reservation (.stack, _stack_size bytes) comes first, then .data
+ * and .bss, so a stack overflow runs off the start of RAM instead of overwriting the
+ * statics (on an STM32F4 below 0x2000_0000 there is no RAM; on mps2-an386 writes there
+ * are ignored). Static RAM of the program = .stack + .data + .bss (see
+ * scripts/lib/firmware.sh). */
 INCLUDE memory.x
+
+/* Main stack reservation: the measured worst case of the smoke program is printed by
+ * it (`... bytes of stack`) and stays far below this. */
+_stack_size = 16K;
 
 ENTRY(Reset)
 
@@ -39,6 +50,14 @@ SECTIONS
         . = ALIGN(4);
     } > CODE
 
+    .stack (NOLOAD) : ALIGN(8)
+    {
+        _stack_bottom = .;
+        . += _stack_size;
+        . = ALIGN(8);
+        _stack_top = .;
+    } > RAM
+
     .data : ALIGN(4)
     {
         _sdata = .;
@@ -56,6 +75,6 @@ SECTIONS
         . = ALIGN(4);
         _ebss = .;
     } > RAM
-
-    _stack_top = ORIGIN(RAM) + LENGTH(RAM);
 }
+
+ASSERT(_stack_bottom == ORIGIN(RAM), "link.x: .stack must be first in RAM")

@@ -4,7 +4,8 @@
 //! `.data` is initialised and `.bss` is zeroed. The linker script (`link.x`) provides
 //! `_stack_top`, `_sdata`/`_edata`/`_sidata` and `_sbss`/`_ebss`, all 4-byte aligned.
 //! Interrupts stay disabled at the NVIC (none are enabled), so only the 16 system
-//! exception entries are present; every fault ends the program with a failure status.
+//! exception entries are present; SysTick counts timer periods (`instructions`), every
+//! other exception ends the program with a failure status.
 use core::arch::global_asm;
 
 global_asm!(
@@ -25,7 +26,7 @@ global_asm!(
     ".word {fault}",    //    12: DebugMonitor
     ".word 0",          //    13: reserved
     ".word {fault}",    //    14: PendSV
-    ".word {fault}",    //    15: SysTick
+    ".word {systick}",  //    15: SysTick (counts timer periods, src/instructions.rs)
     "",
     ".section .text.Reset, \"ax\", %progbits",
     ".global Reset",
@@ -62,6 +63,7 @@ global_asm!(
     ".ltorg",
     ".size Reset, . - Reset",
     fault = sym fault_handler,
+    systick = sym crate::instructions::systick_handler,
     main = sym crate::firmware_main,
 );
 
