@@ -12,8 +12,8 @@
 //! ```
 //!
 //! which the script compares with what it expects.
-use crate::semihosting::{self, BufWriter, Error, File, LineWriter, Mode, Op};
 use core::fmt::Write;
+use firmware::semihosting::{self, BufWriter, Error, File, LineWriter, Mode, Op};
 
 /// Content of the input file, as written by scripts/run-firmware-smoke (keep the two
 /// equal): a text line, then bytes that a text-mode transfer would alter or cut.

@@ -5,7 +5,8 @@
 //! computed on the host, runs fbw's 6.5 Hz notch over a sine at its centre frequency and
 //! one WLS allocation (3 moments, 8 actuators, one failed), prints the results over
 //! semihosting and exits with status 0 (1 if a check fails, 101 on panic, 3 on a CPU
-//! fault). The last line printed on success is `firmware-smoke: OK`.
+//! fault; the runtime is the `firmware` library, src/lib.rs). The last line printed on
+//! success is `firmware-smoke: OK`.
 //!
 //! Also measured and printed: the instruction counter's calibration (`instructions`,
 //! SysTick under QEMU's `-icount shift=0`), the instructions and worst-case stack
@@ -18,19 +19,16 @@
 #![deny(unsafe_op_in_unsafe_fn)]
 
 mod files;
-mod instructions;
-mod rt;
-mod semihosting;
-mod stack;
 
 use core::fmt::Write;
 use fbw::allocation::{ActuatorLimits, AllocationStatus, WlsAllocator, WlsSettings};
 use fbw::filters::{Filter, Notch};
 use fdm_core::earth::{Geodetic, Wgs84};
 use fdm_core::quaternion::{EulerAngles, Quaternion};
-use instructions::InstructionCounter;
+use firmware::instructions::{self, InstructionCounter};
+use firmware::semihosting::{self, LineWriter};
+use firmware::stack;
 use nalgebra::{SMatrix, SVector};
-use semihosting::LineWriter;
 
 /// Largest accepted error of the Euler round trip [rad].
 const EULER_TOLERANCE_RAD: f64 = 1e-12;
@@ -66,8 +64,9 @@ fn stack_probe_1k() -> u32 {
     words.iter().fold(0, |s, w| s ^ w)
 }
 
-/// Entry point, called by the reset handler in `rt`.
-extern "C" fn firmware_main() -> ! {
+/// Entry point, called by the reset handler of the `firmware` library.
+#[no_mangle]
+pub extern "C" fn firmware_main() -> ! {
     let mut out = LineWriter::new();
     let mut ok = true;
 
@@ -210,12 +209,4 @@ extern "C" fn firmware_main() -> ! {
         let _ = writeln!(out, "firmware-smoke: FAILED (see the lines above)");
         semihosting::exit(1)
     }
-}
-
-#[panic_handler]
-fn panic(info: &core::panic::PanicInfo) -> ! {
-    let mut out = LineWriter::new();
-    let _ = writeln!(out, "firmware-smoke: PANIC: {info}");
-    out.flush();
-    semihosting::exit(101)
 }

@@ -58,17 +58,16 @@ global_asm!(
     "    bhs 4f",
     "    str r3, [r0], #4",
     "    b 3b",
-    "4:  bl {main}",
+    "4:  bl firmware_main", // defined by the binary
     "    udf #0", // main never returns
     ".ltorg",
     ".size Reset, . - Reset",
     fault = sym fault_handler,
     systick = sym crate::instructions::systick_handler,
-    main = sym crate::firmware_main,
 );
 
 /// Handler of every exception: report and exit with status 3.
 extern "C" fn fault_handler() -> ! {
-    crate::semihosting::write0(c"firmware-smoke: FAULT (unexpected exception)\n");
+    crate::semihosting::write0(c"firmware: FAULT (unexpected exception)\n");
     crate::semihosting::exit(3)
 }
