@@ -188,16 +188,18 @@ pub extern "C" fn firmware_main() -> ! {
         _ => ok = false,
     }
 
-    // Stack painting, checked on a frame of known size.
+    // Stack painting, checked on a frame of known size: at least the 1024-byte local, at
+    // most 1 KiB more for the frames' saved registers and spills (release: 40 bytes;
+    // an unoptimized build: about 540).
     let (_, probe) = stack::measure(stack_probe_1k);
-    let probe_ok = (1024..=1024 + 128).contains(&probe.used_bytes) && !probe.reached_limit;
+    let probe_ok = (1024..=2048).contains(&probe.used_bytes) && !probe.reached_limit;
     ok &= probe_ok;
     let _ =
         writeln!(
         out,
         "firmware-smoke: stack painting check: a function with a 1024-byte local uses {} bytes{}",
         probe.used_bytes,
-        if probe_ok { "" } else { " (EXPECTED 1024 TO 1152)" }
+        if probe_ok { "" } else { " (EXPECTED 1024 TO 2048)" }
     );
 
     ok &= files::check(&mut out);
