@@ -67,7 +67,10 @@ firmware_elf_figures() {
             embedded_die "$elf: section $s (${sizes[$s]} bytes) is neither flash nor RAM in scripts/lib/firmware.sh"
     done
 
+    # Results for the caller.
+    # shellcheck disable=SC2034
     FIRMWARE_FLASH_BYTES=$flash
+    # shellcheck disable=SC2034
     FIRMWARE_RAM_BYTES=$ram
     FIRMWARE_STACK_BYTES=${sizes[.stack]:-0}
     echo "sections of ${elf##*/} ($size_tool -A):"
@@ -100,6 +103,7 @@ firmware_check_limit() {
 
 firmware_qemu_run() {
     local elf=$1 timeout_s=$2 log=$3 append=${4-}
+    # shellcheck disable=SC2054  # the comma is part of the -semihosting-config value
     local args=(-machine "$FIRMWARE_QEMU_MACHINE" -cpu "$FIRMWARE_QEMU_CPU" -nographic
         -icount shift=0 -semihosting-config enable=on,target=native -kernel "$elf")
     [[ -z $append ]] || args+=(-append "$append")
@@ -107,6 +111,7 @@ firmware_qemu_run() {
     start=$(date +%s%N)
     timeout "$timeout_s" qemu-system-arm "${args[@]}" </dev/null 2>&1 | tee "$log" || status=$?
     end=$(date +%s%N)
+    # shellcheck disable=SC2034  # result for the caller
     FIRMWARE_QEMU_SECONDS=$(printf '%d.%03d' $(((end - start) / 1000000000)) \
         $(((end - start) / 1000000 % 1000)))
     return "$status"
