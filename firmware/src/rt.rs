@@ -4,7 +4,8 @@
 //! `.data` is initialised and `.bss` is zeroed. The linker script (`link.x`) provides
 //! `_stack_top`, `_sdata`/`_edata`/`_sidata` and `_sbss`/`_ebss`, all 4-byte aligned.
 //! Interrupts stay disabled at the NVIC (none are enabled), so only the 16 system
-//! exception entries are present; every fault ends the program with a failure status.
+//! exception entries are present; SysTick counts timer periods (`instructions`), every
+//! other exception ends the program with a failure status.
 use core::arch::global_asm;
 
 global_asm!(
@@ -25,7 +26,7 @@ global_asm!(
     ".word {fault}",    //    12: DebugMonitor
     ".word 0",          //    13: reserved
     ".word {fault}",    //    14: PendSV
-    ".word {fault}",    //    15: SysTick
+    ".word {systick}",  //    15: SysTick (counts timer periods, src/instructions.rs)
     "",
     ".section .text.Reset, \"ax\", %progbits",
     ".global Reset",
@@ -57,16 +58,16 @@ global_asm!(
     "    bhs 4f",
     "    str r3, [r0], #4",
     "    b 3b",
-    "4:  bl {main}",
+    "4:  bl firmware_main", // defined by the binary
     "    udf #0", // main never returns
     ".ltorg",
     ".size Reset, . - Reset",
     fault = sym fault_handler,
-    main = sym crate::firmware_main,
+    systick = sym crate::instructions::systick_handler,
 );
 
 /// Handler of every exception: report and exit with status 3.
 extern "C" fn fault_handler() -> ! {
-    crate::semihosting::write0(c"firmware-smoke: FAULT (unexpected exception)\n");
+    crate::semihosting::write0(c"firmware: FAULT (unexpected exception)\n");
     crate::semihosting::exit(3)
 }
