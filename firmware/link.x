@@ -15,7 +15,7 @@ INCLUDE memory.x
 
 /* Main stack reservation: the measured worst case of the smoke program is printed by
  * it (`... bytes of stack`) and stays far below this. */
-_stack_size = 16K;
+_stack_size = 128K;
 
 ENTRY(Reset)
 

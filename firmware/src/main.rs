@@ -23,6 +23,7 @@ mod files;
 use core::fmt::Write;
 use fbw::allocation::{ActuatorLimits, AllocationStatus, WlsAllocator, WlsSettings};
 use fbw::filters::{Filter, Notch};
+use fbw::Real;
 use fdm_core::earth::{Geodetic, Wgs84};
 use fdm_core::quaternion::{EulerAngles, Quaternion};
 use firmware::instructions::{self, InstructionCounter};
@@ -32,6 +33,9 @@ use nalgebra::{SMatrix, SVector};
 
 /// Largest accepted error of the Euler round trip [rad].
 const EULER_TOLERANCE_RAD: f64 = 1e-12;
+/// Largest accepted residual of the notch at its centre frequency (unit input): the
+/// rounding of the single-precision flight build (about 1e-9 in double precision).
+const NOTCH_RESIDUAL_MAX: Real = 1e-5;
 /// Largest accepted ECEF error per axis [m].
 const ECEF_TOLERANCE_M: f64 = 1e-6;
 /// 48° N, 11° E, 500 m.
@@ -138,19 +142,19 @@ pub extern "C" fn firmware_main() -> ! {
     );
 
     // fbw: the pre-warped notch nulls its centre frequency at 100 Hz.
-    let mut peak = 0.0_f64;
+    let mut peak: Real = 0.0;
     if let Ok(mut notch) = Notch::new(6.5, 0.01) {
         for k in 0..600 {
-            let x = libm::sin(2.0 * core::f64::consts::PI * 6.5 * 0.01 * k as f64);
+            let x = fbw::math::sin(2.0 * fbw::math::consts::PI * 6.5 * 0.01 * k as Real);
             let y = notch.update(core::hint::black_box(x));
             if k >= 300 {
-                peak = peak.max(abs(y));
+                peak = peak.max(y.abs());
             }
         }
     } else {
-        peak = f64::INFINITY;
+        peak = Real::INFINITY;
     }
-    ok &= peak < 1e-6;
+    ok &= peak < NOTCH_RESIDUAL_MAX;
     let _ = writeln!(
         out,
         "firmware-smoke: fbw notch 6.5 Hz at 100 Hz, residual amplitude {peak:e}"
@@ -158,11 +162,11 @@ pub extern "C" fn firmware_main() -> ! {
 
     // fbw: one allocation, actuator 7 failed, the request within reach; its instructions
     // and worst-case stack, each measured on a fresh (cold-started) allocator.
-    let b = SMatrix::<f64, 3, 8>::from_fn(|j, i| libm::cos(((i + 1) * (j + 1)) as f64 * 0.7));
+    let b = SMatrix::<Real, 3, 8>::from_fn(|j, i| fbw::math::cos(((i + 1) * (j + 1)) as Real * 0.7));
     let mut limits = ActuatorLimits::<8>::symmetric(1.0, 100.0);
     limits.failed[7] = true;
     limits.position[7] = 0.3;
-    let request = SVector::<f64, 3>::new(0.4, -0.3, 0.2);
+    let request = SVector::<Real, 3>::new(0.4, -0.3, 0.2);
     match (WlsAllocator::new(WlsSettings::uniform(1e-6)), &counter) {
         (Ok(allocator), Some(counter)) => {
             let (mut first, mut second) = (allocator, allocator);

@@ -147,9 +147,8 @@ fn quadratic(c: &[Real; 3], j: Real) -> (Real, Real) {
     (c[0] + (c[1] + c[2] * j) * j, c[1] + 2.0 * c[2] * j)
 }
 
-/// `R(a, δ) w` by Rodrigues' formula.
-fn rotate(a: &Vector3<Real>, angle_rad: Real, w: &Vector3<Real>) -> Vector3<Real> {
-    let (s, c) = crate::math::sincos(angle_rad);
+/// `R(a, δ) w` by Rodrigues' formula, with `(s, c) = (sin δ, cos δ)`.
+fn rotate(a: &Vector3<Real>, (s, c): (Real, Real), w: &Vector3<Real>) -> Vector3<Real> {
     w * c + a.cross(w) * s + a * (a.dot(w) * (1.0 - c))
 }
 
@@ -170,9 +169,10 @@ impl VehicleModel {
         {
             let n = op.actuators[i].max(0.0);
             let tilt = op.actuators[TILT_OFFSET + i];
-            let x = rotate(&e.tilt_axis_b, tilt, &e.thrust_axis_b);
+            let sin_cos = crate::math::sincos(tilt);
+            let x = rotate(&e.tilt_axis_b, sin_cos, &e.thrust_axis_b);
             let dx = e.tilt_axis_b.cross(&x);
-            let l = rotate(&e.tilt_axis_b, tilt, &e.pylon_b_m);
+            let l = rotate(&e.tilt_axis_b, sin_cos, &e.pylon_b_m);
             let dl = e.tilt_axis_b.cross(&l);
             let arm = e.pivot_b_m + l - self.cg_b_m;
             let d = e.diameter_m;

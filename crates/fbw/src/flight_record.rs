@@ -110,10 +110,9 @@ impl fmt::Display for RecordError {
             Self::UnsupportedVersion { found } => {
                 write!(f, "record version {found}, this build reads {VERSION}")
             }
-            Self::StepSizeMismatch { declared, expected } => write!(
-                f,
-                "steps of {declared} bytes, this build's are {expected}"
-            ),
+            Self::StepSizeMismatch { declared, expected } => {
+                write!(f, "steps of {declared} bytes, this build's are {expected}")
+            }
             Self::InvalidValue { index, value } => {
                 write!(f, "value {index} is {value}, not one of its values")
             }
@@ -148,7 +147,11 @@ impl Default for CascadeEngagement {
     }
 }
 
-fn write_value<T: Walk + Copy>(value: &T, out: &mut [u8], bytes: usize) -> Result<usize, RecordError> {
+fn write_value<T: Walk + Copy>(
+    value: &T,
+    out: &mut [u8],
+    bytes: usize,
+) -> Result<usize, RecordError> {
     if out.len() < bytes {
         return Err(RecordError::Truncated {
             needed: bytes,

@@ -579,10 +579,12 @@ impl InnerLoop {
         }
         let op = self.operating_point(&u_lin);
         let v_lin = self.params.vehicle.evaluate(&op, &mut self.b);
-        let affine: SVector<Real, VIRTUAL_CONTROLS> = request - v_lin + self.b * u_lin;
+        // Allocated as an increment about the linearization point (the rotor moments in
+        // `B u_lin` are large and cancel; single precision would lose the increment).
+        let increment: SVector<Real, VIRTUAL_CONTROLS> = request - v_lin;
         let out: Allocation<VIRTUAL_CONTROLS, ACTUATORS> =
             self.allocator
-                .allocate(&self.b, &affine, &self.limits, self.dt_s);
+                .allocate_about(&self.b, &increment, &u_lin, &self.limits, self.dt_s);
         self.limits.position = out.command;
         self.allocation_unconverged = out.status != AllocationStatus::Converged;
         let achieved = v_lin + self.b * (out.command - u_lin);

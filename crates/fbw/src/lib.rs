@@ -84,6 +84,9 @@
 //! assert!(out.command.iter().all(|u| u.abs() <= 0.5)); // 50 /s over 10 ms from 0
 //! ```
 #![cfg_attr(not(feature = "std"), no_std)]
+// The firmware build's hardware square root (`math::sqrt`); needs a nightly or
+// RUSTC_BOOTSTRAP compiler, as the firmware's `-Zbuild-std` build has.
+#![cfg_attr(feature = "core-float-math", feature(core_float_math))]
 #![deny(missing_docs)]
 // `!(x > 0.0)` is the NaN-rejecting check of parameters; index loops mirror the algebra.
 #![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]

@@ -33,8 +33,8 @@ use crate::reference_model::ReferenceModelParams;
 use crate::velocity_level::{
     SchedulePoint, TransitionSchedule, VelocityLevelParams, MAX_SCHEDULE_POINTS,
 };
-use crate::{FbwError, PARAMETER_LAYOUT_VERSION};
 use crate::wire::{walk_fields, whole, Counter, Reader, Walk, Walker, Writer};
+use crate::{FbwError, PARAMETER_LAYOUT_VERSION};
 use core::fmt;
 
 /// The block's first four bytes.

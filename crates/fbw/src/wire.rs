@@ -144,5 +144,4 @@ impl Walker for Reader<'_> {
     }
 }
 
-
 pub(crate) use walk_fields;

@@ -57,6 +57,20 @@ pub fn actuator_vector(c: &Commands) -> ActuatorVector {
     u
 }
 
+/// The plant's commands of the FBW's actuator vector `u` (speeds, tilts, surfaces); the
+/// plant's actuators beyond the FBW's keep their `initial` commands.
+pub fn plant_commands(initial: &Commands, u: &[f64; ACTUATORS]) -> Commands {
+    let mut cmd = *initial;
+    let (n, m) = (
+        MAX_ENGINES.min(MAX_ROTORS),
+        MAX_SURFACES.min(ACTUATORS - SURFACE_OFFSET),
+    );
+    cmd.rotor_speed_revps[..n].copy_from_slice(&u[..n]);
+    cmd.tilt_rad[..n].copy_from_slice(&u[TILT_OFFSET..TILT_OFFSET + n]);
+    cmd.surface_rad[..m].copy_from_slice(&u[SURFACE_OFFSET..SURFACE_OFFSET + m]);
+    cmd
+}
+
 /// What the pilot commands (module header).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum FbwMode {
@@ -327,16 +341,7 @@ impl Controller for FbwController {
                 r.steps += 1;
             }
         }
-        let out = full.inner;
-        let mut cmd = self.initial;
-        for i in 0..MAX_ENGINES.min(MAX_ROTORS) {
-            cmd.rotor_speed_revps[i] = out.speed_cmd_revps[i];
-            cmd.tilt_rad[i] = out.tilt_cmd_rad[i];
-        }
-        for j in 0..MAX_SURFACES.min(out.surface_cmd_rad.len()) {
-            cmd.surface_rad[j] = out.surface_cmd_rad[j];
-        }
-        cmd
+        plant_commands(&self.initial, &flight_record::commands(&full))
     }
 
     fn mode(&self) -> &str {

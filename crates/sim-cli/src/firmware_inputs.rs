@@ -46,11 +46,16 @@ pub fn record(s: &Scenario, duration_s: f64) -> Result<FirmwareInputs> {
         return Err(Error::config(
             &s.path,
             "controller.kind",
-            format!("{:?}: the firmware flies the FBW (\"fbw\")", s.controller_kind),
+            format!(
+                "{:?}: the firmware flies the FBW (\"fbw\")",
+                s.controller_kind
+            ),
         ));
     }
-    if !(duration_s > 0.0) {
-        return Err(Error::Run(format!("--duration {duration_s}: must be > 0 s")));
+    if duration_s.is_nan() || duration_s <= 0.0 {
+        return Err(Error::Run(format!(
+            "--duration {duration_s}: must be > 0 s"
+        )));
     }
     let period_s = s.plant_step_s * s.controller_steps as f64;
     let params = FlightParameters {

@@ -71,6 +71,8 @@ pub mod mpc_controller;
 pub mod mpc_settings;
 pub mod output;
 #[cfg(feature = "full")]
+pub mod pil;
+#[cfg(feature = "full")]
 pub mod plot;
 #[cfg(feature = "full")]
 pub mod read_mcap;

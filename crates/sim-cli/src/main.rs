@@ -70,6 +70,11 @@ enum Command {
     /// aircraft and the record of its first seconds flown in SIL (sensors, pilot,
     /// commands per step), for a flight computer to replay.
     FirmwareInputs(sim_cli::firmware_inputs::FirmwareInputsArgs),
+    /// Processor in the loop: fly a scenario's first seconds with the FBW on the
+    /// Cortex-M4F firmware under QEMU (the plant on the host, lockstep through two named
+    /// pipes), and in SIL; criteria of both flights, command differences, the firmware's
+    /// figures.
+    Pil(sim_cli::pil::PilArgs),
 }
 
 fn aircraft(files: Vec<PathBuf>) -> Result<bool, sim_cli::Error> {
@@ -154,6 +159,7 @@ fn main() -> ExitCode {
         Some(Command::FirmwareInputs(args)) => {
             sim_cli::firmware_inputs::firmware_inputs_command(args)
         }
+        Some(Command::Pil(args)) => sim_cli::pil::pil_command(args),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,

@@ -28,9 +28,12 @@
 //! min ‖ [W_v B_F ; √γ W_u,F] u_F − [W_v (v − B_X u_X) ; √γ W_u,F u_pref,F] ‖²
 //! ```
 //!
-//! by a QR factorization built with Givens rotations: the lower block is already upper
-//! triangular (diagonal, ≥ √γ w > 0), and the M rows of the upper block are rotated into
-//! it one at a time (cost O(M n_F²), no normal equations, R never singular). If the
+//! in its dual form (`solve_free`): with `Ã = W_v B_F (√γ W_u,F)⁻¹` the solution is
+//! `u_F = u_pref,F + (√γ W_u,F)⁻¹ Ãᵀ w` with `(Ã Ãᵀ + I) w = e`, `e` the request
+//! residual at `u_pref`, and `w` the least-squares solution of `[Ãᵀ; I] w ≈ [0; e]`,
+//! QR-factorized by Givens rotations of the n_F rows of `Ãᵀ` into the identity: cost
+//! O(n_F M²) rather than the primal O(M n_F²), the same condition number, no normal
+//! equations, R never singular. If the
 //! solution stays within the bounds the step is taken and the Lagrange multipliers of
 //! the fixed actuators are checked, with the gradient
 //! `g = Bᵀ W_v² (B u − v) + γ W_u² (u − u_pref)`: `g_i ≥ 0` at a lower bound and
@@ -73,7 +76,18 @@ pub const DEFAULT_MAX_ITERATIONS: u16 = 100;
 
 /// Relative tolerance on the Lagrange multipliers (against the size of the terms that
 /// make up the gradient), below which a slightly negative multiplier counts as zero.
+#[cfg(not(feature = "f32"))]
 const MULTIPLIER_TOLERANCE: Real = 1.0e-10;
+/// Relative tolerance on the Lagrange multipliers in single precision, a trade measured
+/// on the eVTOL's transition in the loop (`tiltsim pil`): the scale is the size of the
+/// absolute terms (cancelling rotor moments, 3.4e4), the multipliers' rounding about
+/// 1e-9 of it. At 1e-7 rounding noise released actuators (3 active-set iterations a
+/// step for 1), at 1e-9 the active set cycled to its cap; at 1e-5 one iteration is the
+/// rule, and multipliers as weak as the secondary objective's pull (1e-4 absolute) are
+/// not resolved: the null space of the allocation is then chosen differently from the
+/// double-precision build (same forces and moments, other rotor speeds and tilts).
+#[cfg(feature = "f32")]
+const MULTIPLIER_TOLERANCE: Real = 1.0e-5;
 
 /// Weights and limits of the allocator (validated by [`WlsAllocator::new`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -274,6 +288,31 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
         limits: &ActuatorLimits<N>,
         dt_s: Real,
     ) -> Allocation<M, N> {
+        self.allocate_about(b, request, &SVector::zeros(), limits, dt_s)
+    }
+
+    /// [`Self::allocate`] for a model linearized about `origin`: the request is
+    /// `v = request_increment + B origin`, and the iteration works on `u − origin`
+    /// (module header), so that `B origin` (in a tilt-rotor, large rotor moments that
+    /// cancel) is never formed. A non-finite `origin` entry counts as 0. The outputs are
+    /// those of [`Self::allocate`] with that `v`, except `achieved` and `unachieved`,
+    /// which are increments too (`B (u − origin)` and `request_increment` less it).
+    pub fn allocate_about(
+        &mut self,
+        b: &SMatrix<Real, M, N>,
+        request_increment: &SVector<Real, M>,
+        origin: &SVector<Real, N>,
+        limits: &ActuatorLimits<N>,
+        dt_s: Real,
+    ) -> Allocation<M, N> {
+        let request = request_increment;
+        let o: [Real; N] = core::array::from_fn(|i| {
+            if origin[i].is_finite() {
+                origin[i]
+            } else {
+                0.0
+            }
+        });
         let gamma = self.settings.gamma;
         let w_u = &self.settings.actuator_weights;
 
@@ -367,14 +406,28 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
             }
         }
 
-        // Request less the actuators that do not move in this step.
+        // Increments from the origin: `δu = u − o`, bounds and preferred positions
+        // likewise; the target is the request increment less the actuators that do not
+        // move in this step. The size of the absolute terms, `|v| + Σ |B u|` (the scale
+        // of the multipliers' tolerance), needs `v = request increment + B o`.
+        let (bound_lo, bound_hi, pref_abs, u_start) = (lower, upper, pref, u);
         let mut target = v;
+        let mut v_abs = v;
         for j in 0..M {
             for i in 0..N {
-                if column_ok[i] && !movable[i] {
-                    target[j] -= b[(j, i)] * u[i];
+                if column_ok[i] {
+                    v_abs[j] += b[(j, i)] * o[i];
+                    if !movable[i] {
+                        target[j] -= b[(j, i)] * (u[i] - o[i]);
+                    }
                 }
             }
+        }
+        for i in 0..N {
+            lower[i] -= o[i];
+            upper[i] -= o[i];
+            pref[i] -= o[i];
+            u[i] -= o[i];
         }
 
         let mut iterations: u16 = 0;
@@ -399,7 +452,16 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                         }
                     }
                 }
-                let Some(solution) = self.solve_free(b, &free, nf, &rhs, &w_v, &pref) else {
+                let Some(solution) = Self::solve_free(
+                    self.sqrt_gamma,
+                    &self.settings.actuator_weights,
+                    b,
+                    &free,
+                    nf,
+                    &rhs,
+                    &w_v,
+                    &pref,
+                ) else {
                     status = AllocationStatus::Degenerate;
                     break;
                 };
@@ -445,15 +507,17 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
             let mut residual = [0.0 as Real; M];
             let mut magnitude = [0.0 as Real; M];
             for j in 0..M {
-                let mut s = -v[j];
-                let mut m = v[j].abs();
+                let mut r = -target[j];
+                let mut m = v_abs[j].abs();
                 for i in 0..N {
                     if column_ok[i] {
-                        s += b[(j, i)] * u[i];
-                        m += (b[(j, i)] * u[i]).abs();
+                        if movable[i] {
+                            r += b[(j, i)] * u[i];
+                        }
+                        m += (b[(j, i)] * (o[i] + u[i])).abs();
                     }
                 }
-                residual[j] = s;
+                residual[j] = r;
                 magnitude[j] = m;
             }
             let mut most_negative = 0.0 as Real;
@@ -465,7 +529,7 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                 }
                 let wu2 = gamma * w_u[i] * w_u[i];
                 let mut g = wu2 * (u[i] - pref[i]);
-                let mut scale = wu2 * (u[i].abs() + pref[i].abs());
+                let mut scale = wu2 * ((o[i] + u[i]).abs() + pref_abs[i].abs());
                 for j in 0..M {
                     let wv2 = w_v[j] * w_v[j];
                     g += wv2 * b[(j, i)] * residual[j];
@@ -497,8 +561,15 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
 
         // Outputs.
         let mut command = SVector::<Real, N>::zeros();
+        let (lower, upper) = (bound_lo, bound_hi);
         for i in 0..N {
-            let c = clamp(u[i], lower[i], upper[i]);
+            // On a bound exactly on it (the increments are rounded, the bound is not).
+            let c = match side[i] {
+                -1 if movable[i] => lower[i],
+                1 if movable[i] => upper[i],
+                _ if movable[i] => clamp(o[i] + u[i], lower[i], upper[i]),
+                _ => clamp(u_start[i], lower[i], upper[i]),
+            };
             command[i] = if c.is_finite() {
                 c
             } else {
@@ -521,14 +592,18 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
         let mut achieved = SVector::<Real, M>::zeros();
         let mut unachieved = SVector::<Real, M>::zeros();
         for j in 0..M {
-            let mut s = 0.0;
+            let mut sum = 0.0;
             for i in 0..N {
                 if column_ok[i] {
-                    s += b[(j, i)] * command[i];
+                    sum += b[(j, i)] * (command[i] - o[i]);
                 }
             }
-            achieved[j] = s;
-            unachieved[j] = if ignored_axes[j] { 0.0 } else { request[j] - s };
+            achieved[j] = sum;
+            unachieved[j] = if ignored_axes[j] {
+                0.0
+            } else {
+                request[j] - sum
+            };
         }
         Allocation {
             command,
@@ -543,11 +618,22 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
         }
     }
 
-    /// Least-squares solution over the free actuators `free[..nf]` (module header):
-    /// Givens QR of `[W_v B_F; √γ W_u,F]`, then back substitution. `None` if anything
-    /// overflowed.
+    /// Least-squares solution over the free actuators `free[..nf]` (module header), in
+    /// its dual form: with `A = W_v B_F`, `D = √γ W_u,F` and `x = p + D⁻¹ y`,
+    ///
+    /// ```text
+    /// min ‖A x − rhs‖² + ‖D (x − p)‖²  ⇔  min ‖Ã y − e‖² + ‖y‖²,  Ã = A D⁻¹, e = rhs − A p
+    /// y = Ãᵀ w,  (Ã Ãᵀ + I) w = e  ⇔  w = argmin ‖K w − f‖,  K = [Ãᵀ; I_M], f = [0; e]
+    /// ```
+    ///
+    /// `K` is QR-factorized by Givens rotations of its `n_F` rows `Ãᵀ` into the identity
+    /// (which is already triangular): `O(n_F M²)` instead of the primal's `O(M n_F²)`,
+    /// with the same condition number (`√(1 + σ_max(Ã)²)`) and no normal equations.
+    /// `None` if anything overflowed.
+    #[allow(clippy::too_many_arguments)]
     fn solve_free(
-        &self,
+        sqrt_gamma: Real,
+        actuator_weights: &SVector<Real, N>,
         b: &SMatrix<Real, M, N>,
         free: &[usize; N],
         nf: usize,
@@ -555,48 +641,71 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
         w_v: &[Real; M],
         pref: &[Real; N],
     ) -> Option<[Real; N]> {
-        let mut r = [[0.0 as Real; N]; N];
-        let mut z = [0.0 as Real; N];
+        let nf = nf.min(N);
+        // e = W_v rhs − A p, and the scaled columns Ã (column c: free actuator free[c]).
+        let mut e = [0.0 as Real; M];
+        for j in 0..M {
+            e[j] = w_v[j] * rhs[j];
+        }
+        let mut a_t = [[0.0 as Real; M]; N];
+        let mut d_inv = [0.0 as Real; N];
         for c in 0..nf {
             let i = free[c];
-            let d = self.sqrt_gamma * self.settings.actuator_weights[i];
-            r[c][c] = d;
-            z[c] = d * pref[i];
+            d_inv[c] = 1.0 / (sqrt_gamma * actuator_weights[i]);
+            let column = b.column(i);
+            for j in 0..M {
+                let a = w_v[j] * column[j];
+                e[j] -= a * pref[i];
+                a_t[c][j] = a * d_inv[c];
+            }
         }
-        let mut row = [0.0 as Real; N];
-        for j in 0..M {
-            if w_v[j] == 0.0 {
-                continue;
-            }
-            for c in 0..nf {
-                row[c] = w_v[j] * b[(j, free[c])];
-            }
-            let mut t = w_v[j] * rhs[j];
-            for c in 0..nf {
-                if row[c] == 0.0 {
+        // R (M × M, upper) starts as the identity with z = e; each row of Ãᵀ (right-hand
+        // side 0) is rotated into it.
+        let mut r = [[0.0 as Real; M]; M];
+        for (j, r_j) in r.iter_mut().enumerate() {
+            r_j[j] = 1.0;
+        }
+        let mut z = e;
+        for row in a_t.iter_mut().take(nf) {
+            let mut t = 0.0 as Real;
+            for j in 0..M {
+                let a = row[j];
+                if a == 0.0 {
                     continue;
                 }
-                let h = crate::math::hypot(r[c][c], row[c]);
-                let (cs, sn) = (r[c][c] / h, row[c] / h);
-                r[c][c] = h;
-                row[c] = 0.0;
-                for k in (c + 1)..nf {
-                    let (rk, ak) = (r[c][k], row[k]);
-                    r[c][k] = cs * rk + sn * ak;
-                    row[k] = cs * ak - sn * rk;
+                let (r_j, rest) = (&mut r[j][j..], &mut row[j + 1..]);
+                let h = crate::math::hypot(r_j[0], a);
+                let (cs, sn) = (r_j[0] / h, a / h);
+                r_j[0] = h;
+                for (rk, ak) in r_j[1..].iter_mut().zip(rest.iter_mut()) {
+                    let (x, y) = (*rk, *ak);
+                    *rk = cs * x + sn * y;
+                    *ak = cs * y - sn * x;
                 }
-                let zc = z[c];
-                z[c] = cs * zc + sn * t;
-                t = cs * t - sn * zc;
+                let zj = z[j];
+                z[j] = cs * zj + sn * t;
+                t = cs * t - sn * zj;
             }
         }
-        let mut x = [0.0 as Real; N];
-        for c in (0..nf).rev() {
-            let mut s = z[c];
-            for k in (c + 1)..nf {
-                s -= r[c][k] * x[k];
+        let mut w = [0.0 as Real; M];
+        for j in (0..M).rev() {
+            let mut acc = z[j];
+            for k in (j + 1)..M {
+                acc -= r[j][k] * w[k];
             }
-            x[c] = s / r[c][c];
+            w[j] = acc / r[j][j];
+        }
+        // x = p + D⁻¹ Ãᵀ w; the rows of `a_t` were rotated in place, so Ãᵀ is formed
+        // again from B.
+        let mut x = [0.0 as Real; N];
+        for c in 0..nf {
+            let i = free[c];
+            let column = b.column(i);
+            let mut y = 0.0 as Real;
+            for j in 0..M {
+                y += w_v[j] * column[j] * d_inv[c] * w[j];
+            }
+            x[c] = pref[i] + d_inv[c] * y;
         }
         if x[..nf].iter().all(|v| v.is_finite()) {
             Some(x)
