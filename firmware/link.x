@@ -1,4 +1,4 @@
-/* Linker script of the firmware smoke program (ld.lld). The memory regions CODE and
+/* Linker script of the firmware programs (ld.lld). The memory regions CODE and
  * RAM come from memory.x. Symbols used by src/rt.rs and src/stack.rs:
  *   _stack_bottom     lowest address of the main stack (start of RAM)
  *   _stack_top        initial main stack pointer (full-descending stack, 8-byte aligned)
@@ -13,9 +13,11 @@
  * scripts/lib/firmware.sh). */
 INCLUDE memory.x
 
-/* Main stack reservation: the measured worst case of the smoke program is printed by
- * it (`... bytes of stack`) and stays far below this. */
-_stack_size = 128K;
+/* Main stack reservation. The processor-in-the-loop firmware's start-up (the parameter
+ * check and the cascade's construction, which build the 8-KiB FBW cascade by value)
+ * needs between 32 and 40 KiB; its FBW step about 5 KiB (printed); the smoke program
+ * far less. */
+_stack_size = 40K;
 
 ENTRY(Reset)
 

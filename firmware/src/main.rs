@@ -162,7 +162,8 @@ pub extern "C" fn firmware_main() -> ! {
 
     // fbw: one allocation, actuator 7 failed, the request within reach; its instructions
     // and worst-case stack, each measured on a fresh (cold-started) allocator.
-    let b = SMatrix::<Real, 3, 8>::from_fn(|j, i| fbw::math::cos(((i + 1) * (j + 1)) as Real * 0.7));
+    let b =
+        SMatrix::<Real, 3, 8>::from_fn(|j, i| fbw::math::cos(((i + 1) * (j + 1)) as Real * 0.7));
     let mut limits = ActuatorLimits::<8>::symmetric(1.0, 100.0);
     limits.failed[7] = true;
     limits.position[7] = 0.3;

@@ -25,8 +25,8 @@
 #![deny(unsafe_op_in_unsafe_fn)]
 
 use core::ffi::CStr;
-use core::mem::MaybeUninit;
 use core::fmt::Write;
+use core::mem::MaybeUninit;
 use fbw::cascade::{Cascade, CascadeMode};
 use fbw::effectiveness::ACTUATORS;
 use fbw::flight_record::{self, RecordedStep};
@@ -37,11 +37,11 @@ use firmware::semihosting::{self, File, LineWriter, Mode};
 use firmware::stack;
 
 /// Largest parameter block read [bytes].
-const BLOCK_CAPACITY: usize = 8192;
+const BLOCK_CAPACITY: usize = 6144;
 /// Largest flight-record step read [bytes].
 const STEP_CAPACITY: usize = 1024;
 /// Most steps replayed (the instruction counts are kept for the median).
-const MAX_STEPS: usize = 2048;
+const MAX_STEPS: usize = 1024;
 
 /// The big state lives in static RAM (.bss), not on the 32 KiB stack: the parameter
 /// block, the cascade and the instruction counts of every step. Taken once, by
@@ -74,7 +74,10 @@ fn read_exact(out: &mut LineWriter, file: &mut File, buf: &mut [u8], what: &str)
             Ok(0) => fail(
                 out,
                 10,
-                format_args!("flight record ends inside {what} ({done} of {} bytes)", buf.len()),
+                format_args!(
+                    "flight record ends inside {what} ({done} of {} bytes)",
+                    buf.len()
+                ),
             ),
             Ok(n) => done += n,
             Err(e) => fail(out, 11, format_args!("reading {what}: {e:?}")),
@@ -141,6 +144,8 @@ pub extern "C" fn firmware_main() -> ! {
             semihosting::exit(u32::from(code))
         }
     };
+    // The parameter check and the cascade's construction take the most stack of the
+    // program (between 32 and 40 KiB: both build the 8-KiB cascade by value).
     let cascade: &mut Cascade = match Cascade::new(params.cascade, params.dt_s) {
         Ok(c) => cascade_slot.write(c),
         Err(e) => fail(&mut out, 8, format_args!("cascade: {e}")),
@@ -186,11 +191,18 @@ pub extern "C" fn firmware_main() -> ! {
         fail(
             &mut out,
             10,
-            format_args!("{steps} steps of {step_bytes} bytes: at most {MAX_STEPS} of {STEP_CAPACITY}"),
+            format_args!(
+                "{steps} steps of {step_bytes} bytes: at most {MAX_STEPS} of {STEP_CAPACITY}"
+            ),
         );
     }
     let mut buf = [0u8; STEP_CAPACITY];
-    read_exact(&mut out, &mut record, &mut buf[..engagement_bytes], "the engagement");
+    read_exact(
+        &mut out,
+        &mut record,
+        &mut buf[..engagement_bytes],
+        "the engagement",
+    );
     match flight_record::read_engagement(&buf[..engagement_bytes]) {
         Ok(e) => cascade.reset(&e),
         Err(e) => fail(&mut out, 10, format_args!("engagement: {e}")),
@@ -206,9 +218,8 @@ pub extern "C" fn firmware_main() -> ! {
             Ok(s) => s,
             Err(e) => fail(&mut out, 10, format_args!("step {k}: {e}")),
         };
-        let ((o, n), usage) = stack::measure(|| {
-            counter.measure(|| cascade.step(&step.sensors, &step.pilot))
-        });
+        let ((o, n), usage) =
+            stack::measure(|| counter.measure(|| cascade.step(&step.sensors, &step.pilot)));
         *count = u32::try_from(n).unwrap_or(u32::MAX);
         stack_max = stack_max.max(usage.used_bytes);
         stack_limit_reached |= usage.reached_limit;
@@ -256,7 +267,10 @@ pub extern "C" fn firmware_main() -> ! {
         );
     }
     let _ = writeln!(out, "firmware-pil: figure steps={steps}");
-    let _ = writeln!(out, "firmware-pil: figure fbw_step_instructions_median={median}");
+    let _ = writeln!(
+        out,
+        "firmware-pil: figure fbw_step_instructions_median={median}"
+    );
     let _ = writeln!(out, "firmware-pil: figure fbw_step_instructions_max={max}");
     let _ = writeln!(out, "firmware-pil: figure fbw_step_stack_bytes={stack_max}");
     let _ = writeln!(
@@ -265,7 +279,11 @@ pub extern "C" fn firmware_main() -> ! {
         core::mem::size_of::<Cascade>()
     );
     if stack_limit_reached {
-        fail(&mut out, 1, format_args!("the FBW step reached the painted stack limit"));
+        fail(
+            &mut out,
+            1,
+            format_args!("the FBW step reached the painted stack limit"),
+        );
     }
     let _ = writeln!(out, "firmware-pil: OK");
     out.flush();

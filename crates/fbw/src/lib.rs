@@ -33,6 +33,13 @@
 //!   (pitot/barometer + accelerometer observers, incremental inversion of the force
 //!   request through the allocator, lift moved to the wing by pitch over a trimmed
 //!   transition schedule).
+//! - [`cascade`]: the whole FBW of one flight-computer step, sensors and pilot in,
+//!   actuator commands out (what the simulator and the firmware both fly).
+//! - [`parameter_block`]: the cascade's parameters as a checked block (magic, version,
+//!   length, CRC-32) for a flight computer's flash; [`flight_record`]: a flight's inputs
+//!   and commands step by step, for back-to-back replay.
+//! - [`math`]: the scalar type [`Real`], `f64`, or `f32` with the feature `f32` (the
+//!   flight build for single-precision FPUs), and its elementary functions.
 //!
 //! # Example
 //! A 6.5 Hz structural mode on a roll-rate signal at 100 Hz is removed by the notch,

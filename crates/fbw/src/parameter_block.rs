@@ -119,7 +119,9 @@ impl fmt::Display for ParameterBlockError {
             Self::Truncated { bytes } => {
                 write!(f, "{bytes} bytes, shorter than the {HEADER_BYTES}-byte header")
             }
-            Self::BadMagic { found } => write!(f, "magic {found:02x?}, expected \"TSFB\""),
+            Self::BadMagic { found } => {
+                write!(f, "magic \"{}\", expected \"TSFB\"", found.escape_ascii())
+            }
             Self::UnsupportedVersion { found } => write!(
                 f,
                 "layout version {found}, this build reads {PARAMETER_LAYOUT_VERSION}"
@@ -174,6 +176,9 @@ impl Walk for CascadeMode {
 }
 
 impl Walk for Option<VelocityLevelParams> {
+    // Out of line, here and below: inlined into one frame, the temporaries of the whole
+    // walk took 20 KiB of a flight computer's stack.
+    #[inline(never)]
     fn walk<W: Walker>(&mut self, w: &mut W) {
         let mut present = self.is_some();
         present.walk(w);
@@ -184,6 +189,7 @@ impl Walk for Option<VelocityLevelParams> {
 }
 
 impl Walk for TransitionSchedule {
+    #[inline(never)]
     fn walk<W: Walker>(&mut self, w: &mut W) {
         let mut points = [SchedulePoint::default(); MAX_SCHEDULE_POINTS];
         let mut len = self.points().len();
@@ -327,6 +333,15 @@ pub fn read(block: &[u8]) -> Result<FlightParameters, ParameterBlockError> {
     if let Some((index, value)) = reader.invalid {
         return Err(ParameterBlockError::InvalidValue { index, value });
     }
-    Cascade::new(params.cascade, params.dt_s).map_err(ParameterBlockError::Rejected)?;
+    validate(&params)?;
     Ok(params)
+}
+
+/// The cascade's own check of the parameters (out of line: the cascade it builds is
+/// dropped at once, and its frame with it).
+#[inline(never)]
+fn validate(params: &FlightParameters) -> Result<(), ParameterBlockError> {
+    Cascade::new(params.cascade, params.dt_s)
+        .map(|_| ())
+        .map_err(ParameterBlockError::Rejected)
 }

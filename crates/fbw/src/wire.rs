@@ -5,6 +5,9 @@
 //! Reals are stored as they are; counts, iteration caps, flags and enum tags as whole
 //! numbers, refused on reading when they are not one of their field's values; vectors
 //! and arrays element by element (matrices column by column) at full capacity.
+//!
+//! Each struct's walk is out of line: inlined into one frame, the walk of the FBW's
+//! parameters took 20 KiB of a flight computer's stack.
 use crate::math::Real;
 use nalgebra::SMatrix;
 
@@ -81,6 +84,8 @@ impl<const R: usize, const C: usize> Walk for SMatrix<Real, R, C> {
 macro_rules! walk_fields {
     ($($ty:ty { $($field:ident),* $(,)? })*) => {$(
         impl Walk for $ty {
+            // Out of line: a struct's walk in its own frame (module header).
+            #[inline(never)]
             fn walk<W: Walker>(&mut self, w: &mut W) {
                 let Self { $($field),* } = self;
                 $( $field.walk(w); )*

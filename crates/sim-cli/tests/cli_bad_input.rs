@@ -183,3 +183,60 @@ fn a_good_case_writes_its_trajectory_and_comparison() {
     assert!(csv.starts_with("time,gePosition_ft_X"));
     assert!(out.join("atmos_02_comparison.csv").is_file());
 }
+
+#[test]
+fn the_flight_computer_commands_refuse_what_they_cannot_fly() {
+    let s = Scratch::new("pil");
+    let run = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_tiltsim"))
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    let open_loop = assets().join("scenarios/evtol_hover.toml");
+    let fbw = assets().join("scenarios/evtol_transition.toml");
+    let out = s.0.join("out");
+    let out = out.to_str().unwrap();
+    // An open-loop scenario: no FBW to put on the flight computer.
+    for cmd in ["pil", "firmware-inputs"] {
+        let mut args = vec![cmd, open_loop.to_str().unwrap(), "--out", out];
+        if cmd == "pil" {
+            args.extend(["--firmware", "/nonexistent.elf"]);
+        }
+        let r = run(&args);
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert!(!r.status.success(), "{cmd}: {err}");
+        assert!(
+            err.contains("evtol_hover.toml") && err.contains("controller.kind"),
+            "{cmd}: {err}"
+        );
+    }
+    // No firmware where it is said to be.
+    let r = run(&[
+        "pil",
+        fbw.to_str().unwrap(),
+        "--firmware",
+        "/nonexistent.elf",
+        "--out",
+        out,
+    ]);
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(
+        !r.status.success() && err.contains("/nonexistent.elf"),
+        "{err}"
+    );
+    // A duration that is not one.
+    let r = run(&[
+        "firmware-inputs",
+        fbw.to_str().unwrap(),
+        "--duration=-1",
+        "--out",
+        out,
+    ]);
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(!r.status.success() && err.contains("--duration"), "{err}");
+    assert!(
+        !Path::new(out).join("params.tspb").exists(),
+        "nothing written on bad input"
+    );
+}
