@@ -264,6 +264,29 @@ pub fn cascade_params(
     })
 }
 
+/// The state the cascade engages at: the run's initial commands, attitude, airspeed and
+/// altitude.
+pub fn engagement(setup: &ControllerSetup<'_>) -> CascadeEngagement {
+    CascadeEngagement {
+        actuators: actuator_vector(&setup.initial_commands),
+        attitude_rad: [
+            setup.initial_attitude.roll_rad,
+            setup.initial_attitude.pitch_rad,
+        ],
+        airspeed_mps: setup.initial_airspeed_mps,
+        altitude_m: setup.initial_altitude_m,
+    }
+}
+
+/// The start of a flight record of `steps` steps: its header and the engagement.
+pub fn record_head(steps: u32, engagement: &CascadeEngagement) -> Vec<u8> {
+    let mut head = vec![0; flight_record::HEADER_BYTES + flight_record::engagement_bytes()];
+    // Both fit by construction of `head`.
+    let _ = flight_record::write_header(steps, &mut head);
+    let _ = flight_record::write_engagement(engagement, &mut head[flight_record::HEADER_BYTES..]);
+    head
+}
+
 /// The cascade's sensor inputs of a sensor frame (NaN for invalid samples).
 pub fn cascade_sensors(sensors: &SensorFrame) -> CascadeSensors {
     let imu = &sensors.imu;
@@ -301,28 +324,12 @@ impl Controller for FbwController {
     }
 
     fn reset(&mut self, setup: &ControllerSetup<'_>) {
-        let engagement = CascadeEngagement {
-            actuators: actuator_vector(&setup.initial_commands),
-            attitude_rad: [
-                setup.initial_attitude.roll_rad,
-                setup.initial_attitude.pitch_rad,
-            ],
-            airspeed_mps: setup.initial_airspeed_mps,
-            altitude_m: setup.initial_altitude_m,
-        };
+        let engagement = engagement(setup);
         self.cascade.reset(&engagement);
         self.initial = setup.initial_commands;
         if let Some(r) = self.recording.as_mut() {
-            let n = flight_record::HEADER_BYTES + flight_record::engagement_bytes();
-            r.bytes = vec![0; n];
+            r.bytes = record_head(0, &engagement);
             r.steps = 0;
-            let ok = flight_record::write_header(0, &mut r.bytes).is_ok()
-                && flight_record::write_engagement(
-                    &engagement,
-                    &mut r.bytes[flight_record::HEADER_BYTES..],
-                )
-                .is_ok();
-            debug_assert!(ok, "buffer sized for the record");
         }
     }
 

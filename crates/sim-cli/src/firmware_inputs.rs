@@ -40,8 +40,10 @@ pub struct FirmwareInputs {
     pub steps: u32,
 }
 
-/// Flies `s` for `duration_s` (at most its duration) and records it (module header).
-pub fn record(s: &Scenario, duration_s: f64) -> Result<FirmwareInputs> {
+/// What a flight-computer run of `s` needs: the scenario cut to `duration_s` (at most its
+/// duration) and the parameter block of its FBW at its controller period. Refuses a
+/// scenario not flown by the FBW, and a duration that is not positive.
+pub fn flight_setup(s: &Scenario, duration_s: f64) -> Result<(Scenario, Vec<u8>)> {
     if s.controller_kind != "fbw" {
         return Err(Error::config(
             &s.path,
@@ -57,18 +59,24 @@ pub fn record(s: &Scenario, duration_s: f64) -> Result<FirmwareInputs> {
             "--duration {duration_s}: must be > 0 s"
         )));
     }
-    let period_s = s.plant_step_s * s.controller_steps as f64;
     let params = FlightParameters {
         cascade: cascade_params(&s.aircraft, s.controller_mode)?,
-        dt_s: period_s,
+        dt_s: s.plant_step_s * s.controller_steps as f64,
     };
     let mut block = vec![0; parameter_block::block_bytes()];
     parameter_block::write(&params, &mut block)
         .map_err(|e| Error::Run(format!("parameter block: {e}")))?;
-    let mut controller = FbwController::new(&s.aircraft, s.controller_mode, period_s)?;
-    controller.record();
     let mut short = s.clone();
     short.duration_s = duration_s.min(s.duration_s);
+    Ok((short, block))
+}
+
+/// Flies `s` for `duration_s` (at most its duration) and records it (module header).
+pub fn record(s: &Scenario, duration_s: f64) -> Result<FirmwareInputs> {
+    let (short, block) = flight_setup(s, duration_s)?;
+    let period_s = s.plant_step_s * s.controller_steps as f64;
+    let mut controller = FbwController::new(&s.aircraft, s.controller_mode, period_s)?;
+    controller.record();
     run(&short, &mut controller, &RunOptions::default())?;
     let record = controller.recording();
     let steps = fbw::flight_record::read_header(&record)

@@ -25,16 +25,14 @@
 use crate::controller::{Controller, ControllerSetup, PilotInput};
 use crate::error::{Error, Result};
 use crate::fbw_controller::{
-    actuator_vector, cascade_params, cascade_pilot, cascade_sensors, plant_commands, FbwController,
+    cascade_pilot, cascade_sensors, engagement, plant_commands, record_head, FbwController,
 };
 use crate::scenario_file::Scenario;
 use crate::sensors::SensorFrame;
 use crate::sil_run::{run, RunOptions, RunOutcome};
 use clap::Args;
-use fbw::cascade::CascadeEngagement;
 use fbw::effectiveness::ACTUATORS;
 use fbw::flight_record::{self, RecordedStep};
-use fbw::parameter_block::{self, FlightParameters};
 use fdm_core::tiltrotor::Commands;
 use std::fs::File;
 use std::io::{Read, Write};
@@ -250,25 +248,7 @@ impl Controller for PilController {
     fn reset(&mut self, setup: &ControllerSetup<'_>) {
         self.initial = setup.initial_commands;
         self.last = setup.initial_commands;
-        let engagement = CascadeEngagement {
-            actuators: actuator_vector(&setup.initial_commands),
-            attitude_rad: [
-                setup.initial_attitude.roll_rad,
-                setup.initial_attitude.pitch_rad,
-            ],
-            airspeed_mps: setup.initial_airspeed_mps,
-            altitude_m: setup.initial_altitude_m,
-        };
-        let mut head = vec![0; flight_record::HEADER_BYTES + flight_record::engagement_bytes()];
-        let ok = flight_record::write_header(self.steps, &mut head).is_ok()
-            && flight_record::write_engagement(
-                &engagement,
-                &mut head[flight_record::HEADER_BYTES..],
-            )
-            .is_ok();
-        if !ok {
-            self.fail("flight record header".into());
-        }
+        let head = record_head(self.steps, &engagement(setup));
         self.record = head.clone();
         if let Some(link) = self.link.as_mut() {
             if let Err(e) = link.send(&head) {
@@ -389,22 +369,7 @@ impl PilOutcome {
 /// Flies the first `args.duration` seconds of `s` with the FBW on the firmware, and in
 /// SIL (module header); files in `args.out`.
 pub fn fly_pil(s: &Scenario, args: &PilArgs) -> Result<PilOutcome> {
-    if s.controller_kind != "fbw" {
-        return Err(Error::config(
-            &s.path,
-            "controller.kind",
-            format!(
-                "{:?}: the firmware flies the FBW (\"fbw\")",
-                s.controller_kind
-            ),
-        ));
-    }
-    if args.duration.is_nan() || args.duration <= 0.0 {
-        return Err(Error::Run(format!(
-            "--duration {}: must be > 0 s",
-            args.duration
-        )));
-    }
+    let (short, block) = crate::firmware_inputs::flight_setup(s, args.duration)?;
     if !args.firmware.is_file() {
         return Err(Error::Run(format!(
             "{}: no firmware ELF (build it with scripts/run-firmware-pil)",
@@ -413,19 +378,9 @@ pub fn fly_pil(s: &Scenario, args: &PilArgs) -> Result<PilOutcome> {
     }
     let dir = &args.out;
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-    let mut short = s.clone();
-    short.duration_s = args.duration.min(s.duration_s);
     let period_s = s.plant_step_s * s.controller_steps as f64;
     let steps = short.steps().div_ceil(s.controller_steps.max(1));
     let steps = u32::try_from(steps).map_err(|_| Error::Run("too many steps".into()))?;
-
-    let params = FlightParameters {
-        cascade: cascade_params(&s.aircraft, s.controller_mode)?,
-        dt_s: period_s,
-    };
-    let mut block = vec![0; parameter_block::block_bytes()];
-    parameter_block::write(&params, &mut block)
-        .map_err(|e| Error::Run(format!("parameter block: {e}")))?;
     let params_path = dir.join("params.tspb");
     std::fs::write(&params_path, &block).map_err(|e| Error::io(&params_path, e))?;
 
