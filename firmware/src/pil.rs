@@ -225,12 +225,8 @@ pub extern "C" fn firmware_main() -> ! {
         stack_limit_reached |= usage.reached_limit;
         let u = flight_record::commands(&o);
         // Recorded commands are NaN in the loop (the host waits for these).
-        for (i, (a, b)) in u.iter().zip(&step.commands).enumerate() {
-            if b.is_nan() {
-                continue;
-            }
+        if let Some((d, i)) = flight_record::command_difference(&u, &step.commands) {
             compared += 1;
-            let d = (a - b).abs() / b.abs().max(1.0);
             if !(d <= worst.0) {
                 worst = (d, k, i);
             }

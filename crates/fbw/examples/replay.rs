@@ -30,22 +30,6 @@ fn fail(msg: String) -> ExitCode {
     ExitCode::FAILURE
 }
 
-/// Largest difference between two command sequences: (difference, step, actuator).
-fn largest_difference(a: &[[Real; ACTUATORS]], b: &[[Real; ACTUATORS]]) -> (f64, usize, usize) {
-    let mut worst = (0.0_f64, 0, 0);
-    for (k, (x, y)) in a.iter().zip(b).enumerate() {
-        for i in 0..ACTUATORS {
-            #[allow(clippy::useless_conversion)] // f32 in the flight build
-            let (x, y) = (f64::from(x[i]), f64::from(y[i]));
-            let d = (x - y).abs() / y.abs().max(1.0);
-            if d > worst.0 || d.is_nan() {
-                worst = (d, k, i);
-            }
-        }
-    }
-    worst
-}
-
 fn read_trace(path: &str) -> Result<Vec<[Real; ACTUATORS]>, String> {
     let bytes = std::fs::read(path).map_err(|e| format!("{path}: {e}"))?;
     if bytes.len() % (8 * ACTUATORS) != 0 {
@@ -152,8 +136,11 @@ fn main() -> ExitCode {
         iterations.get(steps / 2).copied().unwrap_or(0),
         iterations.last().copied().unwrap_or(0)
     );
-    let (d, k, i) = largest_difference(&ours, &recorded);
-    println!("replay: largest difference from the record: {d:e} (step {k}, actuator {i})");
+    let d = flight_record::trace_difference(&ours, &recorded, Real::INFINITY);
+    println!(
+        "replay: largest difference from the record: {:e} (step {}, actuator {})",
+        d.largest, d.step, d.actuator
+    );
     if let Some(path) = compare {
         let theirs = match read_trace(&path) {
             Ok(t) => t,
@@ -165,15 +152,20 @@ fn main() -> ExitCode {
                 theirs.len()
             ));
         }
-        let (d, k, i) = largest_difference(&theirs, &ours);
+        let d = flight_record::trace_difference(&theirs, &ours, Real::INFINITY);
         let identical = theirs == ours;
         println!(
-            "replay: largest difference from {path}: {d:e} (step {k}, actuator {i}){}",
+            "replay: largest difference from {path}: {:e} (step {}, actuator {}){}",
+            d.largest,
+            d.step,
+            d.actuator,
             if identical { ", bit-identical" } else { "" }
         );
-        if d > tolerance || d.is_nan() {
+        #[allow(clippy::useless_conversion)] // f32 in the flight build
+        let largest = f64::from(d.largest);
+        if largest > tolerance || largest.is_nan() {
             return fail(format!(
-                "{path} differs by {d:e}, over the tolerance {tolerance:e}"
+                "{path} differs by {largest:e}, over the tolerance {tolerance:e}"
             ));
         }
     }

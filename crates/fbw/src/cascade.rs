@@ -74,7 +74,7 @@ pub struct CascadeParams {
 }
 
 /// The sensors of one step; NaN where a sensor has no valid sample.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct CascadeSensors {
     /// Body rates \[rad/s\].
     pub omega_b_radps: [Real; 3],
@@ -120,7 +120,7 @@ impl Default for CascadePilot {
 }
 
 /// The state the cascade engages at.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct CascadeEngagement {
     /// Actuator positions (speeds, tilts, surfaces).
     pub actuators: ActuatorVector,
@@ -187,12 +187,7 @@ impl Cascade {
             inner,
             velocity,
             airspeed_filter,
-            engagement: CascadeEngagement {
-                actuators: ActuatorVector::zeros(),
-                attitude_rad: [0.0; 2],
-                airspeed_mps: 0.0,
-                altitude_m: 0.0,
-            },
+            engagement: CascadeEngagement::default(),
             engaged: false,
             force_hold_n: [0.0; 2],
             trim_cos: 1.0,

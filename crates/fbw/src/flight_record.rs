@@ -29,7 +29,7 @@ pub const VERSION: u32 = 1;
 pub const HEADER_BYTES: usize = 16;
 
 /// One recorded step.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct RecordedStep {
     /// The sensors (NaN where invalid).
     pub sensors: CascadeSensors,
@@ -37,24 +37,6 @@ pub struct RecordedStep {
     pub pilot: CascadePilot,
     /// The commands the recording gave: speeds \[rev/s\], tilts \[rad\], surfaces \[rad\].
     pub commands: [Real; ACTUATORS],
-}
-
-impl Default for RecordedStep {
-    fn default() -> Self {
-        Self {
-            sensors: CascadeSensors {
-                omega_b_radps: [0.0; 3],
-                euler_rad: [0.0; 3],
-                specific_force_b_mps2: [0.0; 3],
-                pitot_mps: 0.0,
-                baro_altitude_m: 0.0,
-                gps_v_ned_mps: [0.0; 3],
-                alpha_rad: 0.0,
-            },
-            pilot: CascadePilot::default(),
-            commands: [0.0; ACTUATORS],
-        }
-    }
 }
 
 walk_fields! {
@@ -134,17 +116,6 @@ pub fn engagement_bytes() -> usize {
 /// Bytes of one step.
 pub fn step_bytes() -> usize {
     bytes_of::<RecordedStep>()
-}
-
-impl Default for CascadeEngagement {
-    fn default() -> Self {
-        Self {
-            actuators: crate::effectiveness::ActuatorVector::zeros(),
-            attitude_rad: [0.0; 2],
-            airspeed_mps: 0.0,
-            altitude_m: 0.0,
-        }
-    }
 }
 
 fn write_value<T: Walk + Copy>(
@@ -259,4 +230,65 @@ pub fn write_commands(u: &[Real; ACTUATORS], out: &mut [u8]) -> Result<usize, Re
 /// Reads one step's actuator vector of a trace.
 pub fn read_commands(bytes: &[u8]) -> Result<[Real; ACTUATORS], RecordError> {
     read_value(bytes, 8 * ACTUATORS)
+}
+
+/// The largest difference of the commands `u` from `reference`, `|u − r| / max(|r|, 1)`
+/// (rev/s for the rotor speeds, rad for tilts and surfaces), with its actuator.
+/// Actuators whose reference is NaN (not recorded: a flight in the loop) are left out,
+/// so `None` when none is recorded; a NaN command is the largest difference.
+pub fn command_difference(
+    u: &[Real; ACTUATORS],
+    reference: &[Real; ACTUATORS],
+) -> Option<(Real, usize)> {
+    let mut worst: Option<(Real, usize)> = None;
+    for (i, (a, r)) in u.iter().zip(reference).enumerate() {
+        if r.is_nan() {
+            continue;
+        }
+        let d = (a - r).abs() / r.abs().max(1.0);
+        if worst.is_none_or(|(w, _)| d > w || d.is_nan()) {
+            worst = Some((d, i));
+        }
+    }
+    worst
+}
+
+/// [`command_difference`] over two traces, step by step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TraceDifference {
+    /// The largest difference (0 when nothing was compared).
+    pub largest: Real,
+    /// Its step.
+    pub step: usize,
+    /// Its actuator.
+    pub actuator: usize,
+    /// The first step whose difference is above the threshold (or NaN).
+    pub first_above: Option<usize>,
+}
+
+/// The largest [`command_difference`] of trace `a` from trace `b` (over their common
+/// steps), and the first step above `threshold`.
+pub fn trace_difference(
+    a: &[[Real; ACTUATORS]],
+    b: &[[Real; ACTUATORS]],
+    threshold: Real,
+) -> TraceDifference {
+    let mut t = TraceDifference {
+        largest: 0.0,
+        step: 0,
+        actuator: 0,
+        first_above: None,
+    };
+    for (k, (x, y)) in a.iter().zip(b).enumerate() {
+        let Some((d, i)) = command_difference(x, y) else {
+            continue;
+        };
+        if d > t.largest || d.is_nan() {
+            (t.largest, t.step, t.actuator) = (d, k, i);
+        }
+        if t.first_above.is_none() && !(d <= threshold) {
+            t.first_above = Some(k);
+        }
+    }
+    t
 }

@@ -7,9 +7,8 @@ use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use fdm_core::atmosphere::Us1976;
 use fdm_core::earth::{EarthModel, FlatEarth};
 use fdm_core::flight_condition::Environment;
-use fdm_core::hover::hover;
 use fdm_core::integrator::rk4_step;
-use fdm_core::tiltrotor::{AircraftState, Commands, Faults, StateVector};
+use fdm_core::tiltrotor::{Faults, StateVector};
 use fdm_core::Vector3;
 use sim_cli::aircraft_file::Aircraft;
 use std::path::Path;
@@ -25,21 +24,6 @@ fn env() -> Environment {
     }
 }
 
-fn hover_point(a: &Aircraft) -> (AircraftState, Commands) {
-    let tilts = a.hover_tilts_rad();
-    let h = hover(&a.model, &tilts, 9.80665, 1.225);
-    let mut s = AircraftState::default();
-    let mut c = Commands::default();
-    let n = a.model.rotors_used();
-    s.rotor_speed_revps[..n].copy_from_slice(&h.speed_revps[..n]);
-    c.rotor_speed_revps[..n].copy_from_slice(&h.speed_revps[..n]);
-    s.tilt_rad[..n].copy_from_slice(&tilts[..n]);
-    c.tilt_rad[..n].copy_from_slice(&tilts[..n]);
-    // Some airspeed, so every term is evaluated.
-    s.body.v_b_mps = Vector3::new(3.0, 0.5, -0.2);
-    (s, c)
-}
-
 fn load(name: &str) -> Aircraft {
     Aircraft::load(
         &Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -50,7 +34,7 @@ fn load(name: &str) -> Aircraft {
 }
 
 fn hover_run(a: &Aircraft, seconds: f64) -> StateVector {
-    let (s, c) = hover_point(a);
+    let (s, c) = a.benchmark_point();
     let env = env();
     let faults = Faults::default();
     let mut f = |_t: f64, x: &StateVector| a.model.rate(&env, x, &c, &faults, &Vector3::zeros());
@@ -65,7 +49,7 @@ fn hover_run(a: &Aircraft, seconds: f64) -> StateVector {
 fn derivative(c: &mut Criterion) {
     for name in VEHICLES {
         let a = load(name);
-        let (s, cmd) = hover_point(&a);
+        let (s, cmd) = a.benchmark_point();
         let x = s.to_vector();
         let env = env();
         let faults = Faults::default();

@@ -12,8 +12,7 @@
 use fdm_core::atmosphere::Us1976;
 use fdm_core::earth::{EarthModel, FlatEarth};
 use fdm_core::flight_condition::Environment;
-use fdm_core::hover::hover;
-use fdm_core::tiltrotor::{AircraftState, Commands, Faults};
+use fdm_core::tiltrotor::Faults;
 use fdm_core::Vector3;
 use sim_cli::aircraft_file::Aircraft;
 use std::hint::black_box;
@@ -28,17 +27,8 @@ fn main() -> anyhow::Result<()> {
             .join("../../assets/aircraft")
             .join(&name),
     )?;
-    // The benchmark's state: hover speeds and tilts, some airspeed, some wind.
-    let tilts = a.hover_tilts_rad();
-    let h = hover(&a.model, &tilts, 9.80665, 1.225);
-    let mut s = AircraftState::default();
-    let mut c = Commands::default();
-    let n = a.model.rotors_used();
-    s.rotor_speed_revps[..n].copy_from_slice(&h.speed_revps[..n]);
-    c.rotor_speed_revps[..n].copy_from_slice(&h.speed_revps[..n]);
-    s.tilt_rad[..n].copy_from_slice(&tilts[..n]);
-    c.tilt_rad[..n].copy_from_slice(&tilts[..n]);
-    s.body.v_b_mps = Vector3::new(3.0, 0.5, -0.2);
+    // The benchmark's state (hover speeds and tilts, some airspeed) and wind.
+    let (s, c) = a.benchmark_point();
     let x = s.to_vector();
     let env = Environment {
         earth: EarthModel::Flat(FlatEarth::default()),

@@ -168,7 +168,9 @@ use fdm_core::propeller::{
 };
 use fdm_core::rigid_body::MassProperties;
 use fdm_core::rotor_coupling::RotorBody;
-use fdm_core::tiltrotor::{RotorUnit, TiltRotor, MAX_ROTORS, MAX_SURFACES};
+use fdm_core::tiltrotor::{
+    AircraftState, Commands, RotorUnit, TiltRotor, MAX_ROTORS, MAX_SURFACES,
+};
 use fdm_core::{Matrix3, Vector3};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -599,6 +601,24 @@ impl Aircraft {
             *x = r.hover_tilt_rad;
         }
         t
+    }
+
+    /// The state and commands of the derivative benchmarks (`benches/aircraft.rs`,
+    /// `examples/derivative_count.rs`): the rotor speeds of the hover solution at the
+    /// hover tilts (standard gravity, sea-level density), commanded where they are, and
+    /// a body velocity of (3, 0.5, −0.2) m/s so that every aerodynamic term is evaluated.
+    pub fn benchmark_point(&self) -> (AircraftState, Commands) {
+        let tilts = self.hover_tilts_rad();
+        let h = fdm_core::hover::hover(&self.model, &tilts, 9.80665, 1.225);
+        let mut s = AircraftState::default();
+        let mut c = Commands::default();
+        let n = self.model.rotors_used();
+        s.rotor_speed_revps[..n].copy_from_slice(&h.speed_revps[..n]);
+        c.rotor_speed_revps[..n].copy_from_slice(&h.speed_revps[..n]);
+        s.tilt_rad[..n].copy_from_slice(&tilts[..n]);
+        c.tilt_rad[..n].copy_from_slice(&tilts[..n]);
+        s.body.v_b_mps = Vector3::new(3.0, 0.5, -0.2);
+        (s, c)
     }
 
     /// Cruise tilts \[rad\] per model rotor (0 past the rotor count).

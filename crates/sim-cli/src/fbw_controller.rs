@@ -15,7 +15,7 @@
 //!   commands of [`ControllerSetup`].
 use crate::controller::{Controller, ControllerSetup, PilotInput};
 use crate::error::Result;
-use crate::fbw_config::{fbw_data, FbwData};
+use crate::fbw_config::fbw_data;
 use crate::sensors::SensorFrame;
 use fbw::cascade::{
     Cascade, CascadeEngagement, CascadeMode, CascadeParams, CascadePilot, CascadeSensors,
@@ -133,7 +133,6 @@ impl From<InnerMode> for FbwMode {
 /// The FBW controller (module header).
 #[derive(Clone, Debug)]
 pub struct FbwController {
-    data: FbwData,
     mode: FbwMode,
     cascade: Cascade,
     initial: Commands,
@@ -172,10 +171,7 @@ impl FbwController {
                 format!("FBW parameters rejected: {e}"),
             )
         })?;
-        let mut data = fbw_data(aircraft)?;
-        data.inner = params.inner;
         Ok(Self {
-            data,
             mode,
             cascade,
             initial: Commands::default(),
@@ -183,9 +179,9 @@ impl FbwController {
         })
     }
 
-    /// The FBW data flown.
-    pub fn data(&self) -> &FbwData {
-        &self.data
+    /// The parameters flown.
+    pub fn params(&self) -> &CascadeParams {
+        self.cascade.params()
     }
 
     /// Sets the flight-test excitation added to the moment request from the next tick on

@@ -430,7 +430,7 @@ pub fn sweep(scenario: &Scenario, point: BreakPoint, opts: &SweepOptions) -> Res
     let amplitude = match point {
         // The moment per unit angular acceleration of the axis (its inertia).
         BreakPoint::Moment(axis) => {
-            fbw.data().inner.rate.inertia_kgm2[(axis, axis)] * opts.moment_accel_radps2
+            fbw.params().inner.rate.inertia_kgm2[(axis, axis)] * opts.moment_accel_radps2
         }
         BreakPoint::RotorSpeed(_) => opts.speed_revps,
     };

@@ -315,29 +315,6 @@ fn recorded_commands(record: &[u8]) -> Vec<[f64; ACTUATORS]> {
         .collect()
 }
 
-/// Largest `|a − b| / max(|b|, 1)` over two command sequences, with its step and
-/// actuator, and the first step where it exceeds `threshold`.
-pub fn command_difference(
-    a: &[[f64; ACTUATORS]],
-    b: &[[f64; ACTUATORS]],
-    threshold: f64,
-) -> (f64, usize, usize, Option<usize>) {
-    let mut worst = (0.0_f64, 0, 0);
-    let mut first = None;
-    for (k, (x, y)) in a.iter().zip(b).enumerate() {
-        for i in 0..ACTUATORS {
-            let d = (x[i] - y[i]).abs() / y[i].abs().max(1.0);
-            if d > worst.0 || d.is_nan() {
-                worst = (d, k, i);
-            }
-            if first.is_none() && (d > threshold || d.is_nan()) {
-                first = Some(k);
-            }
-        }
-    }
-    (worst.0, worst.1, worst.2, first)
-}
-
 /// What a PIL run found.
 pub struct PilOutcome {
     /// The PIL flight.
@@ -354,9 +331,8 @@ pub struct PilOutcome {
     pub steps: u32,
     /// The flight record of the PIL flight (inputs sent, the firmware's commands).
     pub record: Vec<u8>,
-    /// Largest command difference PIL − SIL, its step and actuator, and the first step
-    /// above 1e-3.
-    pub difference: (f64, usize, usize, Option<usize>),
+    /// Command difference PIL − SIL, and the first step above 1e-3.
+    pub difference: flight_record::TraceDifference,
 }
 
 impl PilOutcome {
@@ -424,7 +400,7 @@ pub fn fly_pil(s: &Scenario, args: &PilArgs) -> Result<PilOutcome> {
     }
     let trace_path = dir.join("trace-fw.bin");
     std::fs::write(&trace_path, &trace).map_err(|e| Error::io(&trace_path, e))?;
-    let difference = command_difference(&pil_commands, &sil_commands, 1e-3);
+    let difference = flight_record::trace_difference(&pil_commands, &sil_commands, 1e-3);
     Ok(PilOutcome {
         pil,
         sil,
@@ -480,7 +456,12 @@ pub fn pil_command(args: PilArgs) -> Result<bool> {
         "SIL flight (FBW on the host, f64):     {}",
         criteria_line(&o.sil)
     );
-    let (d, k, i, first) = o.difference;
+    let flight_record::TraceDifference {
+        largest: d,
+        step: k,
+        actuator: i,
+        first_above: first,
+    } = o.difference;
     println!(
         "commands PIL vs SIL: largest difference {d:.3e} (step {k}, actuator {i}); {}",
         first.map_or_else(
