@@ -20,9 +20,8 @@
 //! limit nearest the position.
 //!
 //! # Method
-//! Primal active set on the box constraints, as in Härkegård's allocation algorithms:
-//! every actuator is free or fixed at one of its bounds. Each iteration solves the
-//! equality-constrained problem over the free actuators (the fixed ones at their bound),
+//! Every actuator is free or held at one of its bounds. Each iteration solves the
+//! equality-constrained problem over the free actuators (the held ones at their bound),
 //!
 //! ```text
 //! min ‖ [W_v B_F ; √γ W_u,F] u_F − [W_v (v − B_X u_X) ; √γ W_u,F u_pref,F] ‖²
@@ -33,18 +32,36 @@
 //! residual at `u_pref`, and `w` the least-squares solution of `[Ãᵀ; I] w ≈ [0; e]`,
 //! QR-factorized by Givens rotations of the n_F rows of `Ãᵀ` into the identity: cost
 //! O(n_F M²) rather than the primal O(M n_F²), the same condition number, no normal
-//! equations, R never singular. If the
-//! solution stays within the bounds the step is taken and the Lagrange multipliers of
-//! the fixed actuators are checked, with the gradient
-//! `g = Bᵀ W_v² (B u − v) + γ W_u² (u − u_pref)`: `g_i ≥ 0` at a lower bound and
-//! `g_i ≤ 0` at an upper bound mean optimal; otherwise the most negative multiplier's
-//! actuator is freed. If the solution leaves the bounds, the step is shortened to the
-//! first bound it meets and that actuator is fixed there. Every iterate is feasible and
-//! the cost never rises, so stopping at the iteration cap still gives a usable, bounded
-//! command.
+//! equations, R never singular. The dual is the weighted request residual,
+//! `W_v (B u − v) = −w`, so the multiplier of a held actuator comes without forming
+//! `B u − v` (whose cancellation single precision could not resolve):
+//! `g_i = −Σ_j w_v,j b_ji w_j + γ w_u,i² (u_i − u_pref,i)`; `g_i ≥ 0` at a lower bound
+//! and `g_i ≤ 0` at an upper bound mean optimal.
+//!
+//! Two strategies share that solve:
+//! 1. **Block principal pivoting** (Júdice and Pires' scheme for box constraints):
+//!    after each solve, every actuator on the wrong side of its optimality condition
+//!    changes at once: a free one beyond a bound is held there, a held one with a
+//!    negative multiplier is freed. Many changes of the active set cost one iteration
+//!    (an actuator reversing inside its rate window, a rotor going from one speed limit
+//!    to the other). The iterates need not be feasible; the best feasible point met
+//!    (each iterate clamped into the bounds, by the cost) is kept.
+//! 2. When an iteration leaves no fewer actuators on the wrong side than the best one
+//!    before it, for more than [`BACKUP_SWEEPS`] iterations (block swaps can cycle on box
+//!    constraints), the **primal active-set method** of Härkegård's allocation
+//!    algorithms takes over from that best feasible point: the step toward the
+//!    subproblem's solution is shortened to the first bound it meets (that actuator is
+//!    then held), or, taken whole, the most negative multiplier's actuator is freed.
+//!    Every primal iterate is feasible and the cost never rises.
+//!
+//! Either way the solution is the unique optimum (it meets the optimality conditions),
+//! and stopping at the iteration cap gives a feasible command no worse than the start.
+//! On random 6 × 24 problems (`tests/allocation_wls.rs`) the scheme takes half the
+//! iterations of the primal method alone (7.1 against 13.9 on feasible requests, 14.8
+//! against 34.7 on infeasible ones, cold-started).
 //!
 //! The solve is warm-started: actuators that ended on a bound in the previous call start
-//! fixed on that bound, free ones start at their previous command (clamped into the new
+//! held on that bound, free ones start at their previous command (clamped into the new
 //! bounds). At 100 Hz the active set rarely changes between steps, so one or two
 //! iterations are the rule.
 //!
@@ -63,13 +80,19 @@
 //!
 //! Whatever the input, the commands are finite and within the bounds; a numerical failure
 //! (overflow in the subproblem) stops the iteration with [`AllocationStatus::Degenerate`]
-//! and the last feasible iterate.
+//! and the best feasible point met.
 #![allow(clippy::needless_range_loop)] // index loops read like the matrix algebra they implement
 use super::clamp;
 use crate::error::{non_negative, positive};
 use crate::math::Real;
 use crate::FbwError;
 use nalgebra::{SMatrix, SVector};
+
+/// Block-pivoting iterations allowed without fewer actuators on the wrong side before
+/// the primal method takes over (module header). In the eVTOL's SIL flights 1 and 6
+/// gave similar iteration counts; 0 (no second chance) reached the cap several times
+/// more often.
+pub const BACKUP_SWEEPS: u8 = 1;
 
 /// Iteration cap of [`WlsSettings::uniform`].
 pub const DEFAULT_MAX_ITERATIONS: u16 = 100;
@@ -78,16 +101,12 @@ pub const DEFAULT_MAX_ITERATIONS: u16 = 100;
 /// make up the gradient), below which a slightly negative multiplier counts as zero.
 #[cfg(not(feature = "f32"))]
 const MULTIPLIER_TOLERANCE: Real = 1.0e-10;
-/// Relative tolerance on the Lagrange multipliers in single precision, a trade measured
-/// on the eVTOL's transition in the loop (`tiltsim pil`): the scale is the size of the
-/// absolute terms (cancelling rotor moments, 3.4e4), the multipliers' rounding about
-/// 1e-9 of it. At 1e-7 rounding noise released actuators (3 active-set iterations a
-/// step for 1), at 1e-9 the active set cycled to its cap; at 1e-5 one iteration is the
-/// rule, and multipliers as weak as the secondary objective's pull (1e-4 absolute) are
-/// not resolved: the null space of the allocation is then chosen differently from the
-/// double-precision build (same forces and moments, other rotor speeds and tilts).
+/// Relative tolerance on the Lagrange multipliers in single precision: about 16 ulp of
+/// the multiplier's terms. With the multipliers taken from the dual (module header) the
+/// value does not matter on the eVTOL's transition in the loop (`tiltsim pil`): 1e-5,
+/// 1e-6, 1e-7 and 1e-10 give the same commands.
 #[cfg(feature = "f32")]
-const MULTIPLIER_TOLERANCE: Real = 1.0e-5;
+const MULTIPLIER_TOLERANCE: Real = 1.0e-6;
 
 /// Weights and limits of the allocator (validated by [`WlsAllocator::new`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -178,11 +197,11 @@ impl<const N: usize> ActuatorLimits<N> {
 pub enum AllocationStatus {
     /// All multipliers non-negative: the commands solve the problem.
     Converged,
-    /// The iteration cap was reached: the commands are feasible, the cost lower than at
+    /// The iteration cap was reached: the commands are feasible, the cost no higher than at
     /// the start, but not necessarily optimal.
     IterationCap,
     /// The subproblem or the multipliers overflowed in floating point (values near
-    /// `f64::MAX`); the commands are the last feasible iterate.
+    /// `f64::MAX`); the commands are the best feasible point met.
     Degenerate,
 }
 
@@ -408,18 +427,13 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
 
         // Increments from the origin: `δu = u − o`, bounds and preferred positions
         // likewise; the target is the request increment less the actuators that do not
-        // move in this step. The size of the absolute terms, `|v| + Σ |B u|` (the scale
-        // of the multipliers' tolerance), needs `v = request increment + B o`.
-        let (bound_lo, bound_hi, pref_abs, u_start) = (lower, upper, pref, u);
+        // move in this step.
+        let (bound_lo, bound_hi, u_start) = (lower, upper, u);
         let mut target = v;
-        let mut v_abs = v;
-        for j in 0..M {
-            for i in 0..N {
-                if column_ok[i] {
-                    v_abs[j] += b[(j, i)] * o[i];
-                    if !movable[i] {
-                        target[j] -= b[(j, i)] * (u[i] - o[i]);
-                    }
+        for i in 0..N {
+            if column_ok[i] && !movable[i] {
+                for j in 0..M {
+                    target[j] -= b[(j, i)] * (u[i] - o[i]);
                 }
             }
         }
@@ -430,95 +444,199 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
             u[i] -= o[i];
         }
 
+        // Block principal pivoting, then the primal active-set method (module header).
+        let objective = |x: &[Real; N]| {
+            let mut cost = 0.0 as Real;
+            for j in 0..M {
+                let mut r = -target[j];
+                for i in 0..N {
+                    if movable[i] {
+                        r += b[(j, i)] * x[i];
+                    }
+                }
+                cost += w_v[j] * w_v[j] * r * r;
+            }
+            for i in 0..N {
+                if movable[i] {
+                    let d = x[i] - pref[i];
+                    cost += gamma * w_u[i] * w_u[i] * d * d;
+                }
+            }
+            cost
+        };
+        // The multiplier of actuator `i` held on a bound, and its tolerance, with the
+        // free subproblem solved: the weighted request residual is then
+        // `W_v (B u − v) = −w` (the dual), so the gradient is
+        // `g_i = −Σ_j w_v,j b_ji w_j + γ w_u,i² (u_i − u_pref,i)`, without the
+        // cancellation of forming `B u − v`.
+        let multiplier = |i: usize, u_i: Real, s: i8, dual: &[Real; M]| {
+            let wu2 = gamma * w_u[i] * w_u[i];
+            let mut g = wu2 * (u_i - pref[i]);
+            let mut scale = wu2 * (u_i.abs() + pref[i].abs());
+            for j in 0..M {
+                let t = w_v[j] * b[(j, i)] * dual[j];
+                g -= t;
+                scale += t.abs();
+            }
+            let lambda = if s < 0 { g } else { -g };
+            (lambda, MULTIPLIER_TOLERANCE * scale + Real::MIN_POSITIVE)
+        };
+        let mut best = (objective(&u), u, side);
+        let mut fewest_wrong = N + 1;
+        let mut backup = BACKUP_SWEEPS;
+        let mut pivoting = true;
         let mut iterations: u16 = 0;
         let mut status = AllocationStatus::IterationCap;
         while iterations < self.settings.max_iterations {
             iterations += 1;
-            // Free subproblem.
             let mut free = [0_usize; N];
             let mut nf = 0;
+            let mut rhs = target;
             for i in 0..N {
-                if movable[i] && side[i] == 0 {
-                    free[nf] = i;
-                    nf += 1;
-                }
-            }
-            if nf > 0 {
-                let mut rhs = target;
-                for j in 0..M {
-                    for i in 0..N {
-                        if movable[i] && side[i] != 0 {
-                            rhs[j] -= b[(j, i)] * u[i];
-                        }
-                    }
-                }
-                let Some(solution) = Self::solve_free(
-                    self.sqrt_gamma,
-                    &self.settings.actuator_weights,
-                    b,
-                    &free,
-                    nf,
-                    &rhs,
-                    &w_v,
-                    &pref,
-                ) else {
-                    status = AllocationStatus::Degenerate;
-                    break;
-                };
-                // Ratio test: the longest step toward the solution that stays feasible.
-                let mut alpha = 1.0 as Real;
-                let mut blocking: Option<(usize, i8)> = None;
-                for c in 0..nf {
-                    let i = free[c];
-                    let target_u = solution[c];
-                    let (bound, s) = if target_u > upper[i] {
-                        (upper[i], 1)
-                    } else if target_u < lower[i] {
-                        (lower[i], -1)
-                    } else {
-                        continue;
-                    };
-                    let ratio = (bound - u[i]) / (target_u - u[i]);
-                    let ratio = if ratio.is_finite() {
-                        ratio.max(0.0)
-                    } else {
-                        0.0
-                    };
-                    if ratio < alpha {
-                        alpha = ratio;
-                        blocking = Some((i, s));
-                    }
-                }
-                if let Some((k, s)) = blocking {
-                    for c in 0..nf {
-                        let i = free[c];
-                        u[i] = clamp(u[i] + alpha * (solution[c] - u[i]), lower[i], upper[i]);
-                    }
-                    u[k] = if s > 0 { upper[k] } else { lower[k] };
-                    side[k] = s;
+                if !movable[i] {
                     continue;
                 }
-                for c in 0..nf {
-                    let i = free[c];
-                    u[i] = clamp(solution[c], lower[i], upper[i]);
-                }
-            }
-            // Multipliers of the actuators held on a bound.
-            let mut residual = [0.0 as Real; M];
-            let mut magnitude = [0.0 as Real; M];
-            for j in 0..M {
-                let mut r = -target[j];
-                let mut m = v_abs[j].abs();
-                for i in 0..N {
-                    if column_ok[i] {
-                        if movable[i] {
-                            r += b[(j, i)] * u[i];
-                        }
-                        m += (b[(j, i)] * (o[i] + u[i])).abs();
+                if side[i] == 0 {
+                    free[nf] = i;
+                    nf += 1;
+                } else {
+                    for j in 0..M {
+                        rhs[j] -= b[(j, i)] * u[i];
                     }
                 }
-                residual[j] = r;
-                magnitude[j] = m;
+            }
+            let Some((solution, dual)) = Self::solve_free(
+                self.sqrt_gamma,
+                &self.settings.actuator_weights,
+                b,
+                &free,
+                nf,
+                &rhs,
+                &w_v,
+                &pref,
+            ) else {
+                status = AllocationStatus::Degenerate;
+                break;
+            };
+            if pivoting {
+                // Every actuator on the wrong side of its complementarity condition: a
+                // free one beyond a bound, a held one whose multiplier pulls it inside.
+                let mut x = u;
+                for c in 0..nf {
+                    x[free[c]] = solution[c];
+                }
+                let mut flip = [0_i8; N]; // the new side + 2 (0: stays)
+                let (mut wrong, mut overflow) = (0_usize, false);
+                for i in 0..N {
+                    if !movable[i] {
+                        continue;
+                    }
+                    let s = if side[i] == 0 {
+                        if x[i] > upper[i] {
+                            1
+                        } else if x[i] < lower[i] {
+                            -1
+                        } else {
+                            continue;
+                        }
+                    } else {
+                        let (lambda, tolerance) = multiplier(i, x[i], side[i], &dual);
+                        if !(lambda.is_finite() && tolerance.is_finite()) {
+                            overflow = true;
+                            break;
+                        }
+                        if lambda >= -tolerance {
+                            continue;
+                        }
+                        0
+                    };
+                    flip[i] = s + 2;
+                    wrong += 1;
+                }
+                if overflow {
+                    status = AllocationStatus::Degenerate;
+                    break;
+                }
+                if wrong == 0 {
+                    u = x;
+                    status = AllocationStatus::Converged;
+                    break;
+                }
+                // The feasible point nearest this iterate, kept if the best so far.
+                let mut projected = x;
+                let mut projected_side = side;
+                for c in 0..nf {
+                    let i = free[c];
+                    projected[i] = clamp(x[i], lower[i], upper[i]);
+                    if flip[i] != 0 {
+                        projected_side[i] = flip[i] - 2;
+                    }
+                }
+                let cost = objective(&projected);
+                if cost < best.0 {
+                    best = (cost, projected, projected_side);
+                }
+                if wrong < fewest_wrong {
+                    fewest_wrong = wrong;
+                    backup = BACKUP_SWEEPS;
+                } else if backup > 0 {
+                    backup -= 1;
+                } else {
+                    // Stalled: the primal method from the best feasible point.
+                    pivoting = false;
+                    u = best.1;
+                    side = best.2;
+                    continue;
+                }
+                for i in 0..N {
+                    if flip[i] != 0 {
+                        side[i] = flip[i] - 2;
+                        u[i] = match side[i] {
+                            1 => upper[i],
+                            -1 => lower[i],
+                            _ => u[i],
+                        };
+                    }
+                }
+                continue;
+            }
+            // Primal active set: the longest step toward the solution that stays
+            // feasible; a blocking actuator is held on the bound it meets.
+            let mut alpha = 1.0 as Real;
+            let mut blocking: Option<(usize, i8)> = None;
+            for c in 0..nf {
+                let i = free[c];
+                let target_u = solution[c];
+                let (bound, s) = if target_u > upper[i] {
+                    (upper[i], 1)
+                } else if target_u < lower[i] {
+                    (lower[i], -1)
+                } else {
+                    continue;
+                };
+                let ratio = (bound - u[i]) / (target_u - u[i]);
+                let ratio = if ratio.is_finite() {
+                    ratio.max(0.0)
+                } else {
+                    0.0
+                };
+                if ratio < alpha {
+                    alpha = ratio;
+                    blocking = Some((i, s));
+                }
+            }
+            if let Some((k, s)) = blocking {
+                for c in 0..nf {
+                    let i = free[c];
+                    u[i] = clamp(u[i] + alpha * (solution[c] - u[i]), lower[i], upper[i]);
+                }
+                u[k] = if s > 0 { upper[k] } else { lower[k] };
+                side[k] = s;
+                continue;
+            }
+            for c in 0..nf {
+                let i = free[c];
+                u[i] = clamp(solution[c], lower[i], upper[i]);
             }
             let mut most_negative = 0.0 as Real;
             let mut release: Option<usize> = None;
@@ -527,20 +645,11 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                 if !(movable[i] && side[i] != 0) {
                     continue;
                 }
-                let wu2 = gamma * w_u[i] * w_u[i];
-                let mut g = wu2 * (u[i] - pref[i]);
-                let mut scale = wu2 * ((o[i] + u[i]).abs() + pref_abs[i].abs());
-                for j in 0..M {
-                    let wv2 = w_v[j] * w_v[j];
-                    g += wv2 * b[(j, i)] * residual[j];
-                    scale += wv2 * b[(j, i)].abs() * magnitude[j];
-                }
-                let lambda = if side[i] < 0 { g } else { -g };
-                if !(lambda.is_finite() && scale.is_finite()) {
+                let (lambda, tolerance) = multiplier(i, u[i], side[i], &dual);
+                if !(lambda.is_finite() && tolerance.is_finite()) {
                     overflow = true;
                     break;
                 }
-                let tolerance = MULTIPLIER_TOLERANCE * scale + Real::MIN_POSITIVE;
                 if lambda < -tolerance && lambda < most_negative {
                     most_negative = lambda;
                     release = Some(i);
@@ -558,7 +667,11 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                 }
             }
         }
-
+        if pivoting && status != AllocationStatus::Converged {
+            // Stopped while pivoting: the best feasible point met (at worst the start).
+            u = best.1;
+            side = best.2;
+        }
         // Outputs.
         let mut command = SVector::<Real, N>::zeros();
         let (lower, upper) = (bound_lo, bound_hi);
@@ -640,7 +753,7 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
         rhs: &[Real; M],
         w_v: &[Real; M],
         pref: &[Real; N],
-    ) -> Option<[Real; N]> {
+    ) -> Option<([Real; N], [Real; M])> {
         let nf = nf.min(N);
         // e = W_v rhs − A p, and the scaled columns Ã (column c: free actuator free[c]).
         let mut e = [0.0 as Real; M];
@@ -707,8 +820,8 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
             }
             x[c] = pref[i] + d_inv[c] * y;
         }
-        if x[..nf].iter().all(|v| v.is_finite()) {
-            Some(x)
+        if x[..nf].iter().all(|v| v.is_finite()) && w.iter().all(|v| v.is_finite()) {
+            Some((x, w))
         } else {
             None
         }
