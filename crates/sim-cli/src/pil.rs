@@ -61,6 +61,10 @@ pub struct PilArgs {
     /// Seconds the firmware may take in all.
     #[arg(long, default_value_t = 300.0)]
     pub timeout: f64,
+    /// Fail when a PIL command (single precision) differs from the SIL's (double
+    /// precision) by more than this, relative to `max(|u|, 1)`.
+    #[arg(long)]
+    pub max_sil_difference: Option<f64>,
 }
 
 /// The figures the firmware printed (`firmware-pil: figure NAME=VALUE`).
@@ -429,8 +433,8 @@ fn criteria_line(o: &RunOutcome) -> String {
         .join("; ")
 }
 
-/// Runs `tiltsim pil`; `Ok(true)` when the firmware ran to the end and the flight met
-/// its criteria.
+/// Runs `tiltsim pil`; `Ok(true)` when the firmware ran to the end, the flight met
+/// its criteria and (with `--max-sil-difference`) its commands the SIL's.
 pub fn pil_command(args: PilArgs) -> Result<bool> {
     let s = Scenario::load(&args.scenario)?;
     let o = fly_pil(&s, &args)?;
@@ -469,6 +473,14 @@ pub fn pil_command(args: PilArgs) -> Result<bool> {
             |f| format!("first above 1e-3 at step {f}")
         )
     );
+    let within = args.max_sil_difference.is_none_or(|m| d <= m);
+    if !within {
+        println!(
+            "commands PIL vs SIL: {d:.3e} is over --max-sil-difference {:e}",
+            args.max_sil_difference.unwrap_or(f64::NAN)
+        );
+    }
+    let passed = o.passed() && within;
     let summary = serde_json::json!({
         "scenario": s.path.display().to_string(),
         "steps": o.steps,
@@ -481,7 +493,8 @@ pub fn pil_command(args: PilArgs) -> Result<bool> {
         "pil_passed": o.pil.passed(),
         "sil_passed": o.sil.passed(),
         "command_difference": {"largest": d, "step": k, "actuator": i, "first_above_1e-3": first},
-        "passed": o.passed(),
+        "max_sil_difference": args.max_sil_difference,
+        "passed": passed,
     });
     let path = args.out.join("pil.json");
     std::fs::write(
@@ -490,5 +503,5 @@ pub fn pil_command(args: PilArgs) -> Result<bool> {
     )
     .map_err(|e| Error::io(&path, e))?;
     println!("files: {}", args.out.display());
-    Ok(o.passed())
+    Ok(passed)
 }

@@ -112,11 +112,13 @@ fn the_transition_scenarios_meet_their_criteria() {
     // Each file flown with its own seed; all of its criteria must pass.
     for name in [
         "evtol_transition_turn15.toml",
+        "evtol_transition_turn30.toml",
         "evtol_transition_climb2.toml",
         "evtol_transition_climb4.toml",
         "evtol_transition_climb6.toml",
         "evtol_back_transition_climb4.toml",
         "evtol_transition_rotor_failure.toml",
+        "evtol_transition_headwind_turbulence.toml",
         "uam_transition.toml",
     ] {
         let o = fly(&scenario_file(name));
@@ -124,35 +126,6 @@ fn the_transition_scenarios_meet_their_criteria() {
         report(&o);
         assert!(o.divergence.is_none(), "{name}: {:?}", o.divergence);
         assert!(o.passed(), "{name} failed its criteria");
-    }
-}
-
-#[test]
-fn the_harder_transitions_complete_under_control() {
-    // These do not meet every criterion of their files (README, "Transitions"): the 30°
-    // turn holds the altitude but overshoots the airspeed bound by a few hundredths, the
-    // headwind with moderate turbulence leaves the 2 m band. Checked here: they complete
-    // with the attitude under control and the altitude within wider bounds.
-    for (name, altitude_bound_m) in [
-        ("evtol_transition_turn30.toml", 0.5),
-        ("evtol_transition_headwind_turbulence.toml", 5.0),
-    ] {
-        let o = fly(&scenario_file(name));
-        eprintln!("{name}: {}", if o.passed() { "PASS" } else { "FAIL" });
-        report(&o);
-        assert!(o.divergence.is_none(), "{name}: {:?}", o.divergence);
-        let h = window(&o, "altitude_m", 0.0, 100.0);
-        let dev = max_abs_dev(&h, h[0]);
-        assert!(dev < altitude_bound_m, "{name}: altitude deviation {dev}");
-        let roll = window(&o, "roll_deg", 0.0, 100.0);
-        let pitch = window(&o, "pitch_deg", 0.0, 100.0);
-        assert!(roll.iter().all(|r| r.abs() < 40.0), "{name}: roll");
-        assert!(pitch.iter().all(|p| p.abs() < 25.0), "{name}: pitch");
-        let tilt_end = window(&o, "tilt_deg_1", 95.0, 100.0);
-        assert!(
-            tilt_end.iter().all(|d| *d > 80.0),
-            "{name}: not back in hover"
-        );
     }
 }
 

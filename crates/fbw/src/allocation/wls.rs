@@ -481,7 +481,10 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
             let lambda = if s < 0 { g } else { -g };
             (lambda, MULTIPLIER_TOLERANCE * scale + Real::MIN_POSITIVE)
         };
-        let mut best = (objective(&u), u, side);
+        // The best feasible point met: the start until an iterate is projected (its cost
+        // formed only then).
+        let start = (u, side);
+        let mut best: Option<(Real, [Real; N], [i8; N])> = None;
         let mut fewest_wrong = N + 1;
         let mut backup = BACKUP_SWEEPS;
         let mut pivoting = true;
@@ -573,8 +576,14 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                     }
                 }
                 let cost = objective(&projected);
-                if cost < best.0 {
-                    best = (cost, projected, projected_side);
+                let incumbent = match best {
+                    Some(b) => b.0,
+                    None => objective(&start.0),
+                };
+                if !(incumbent <= cost) {
+                    best = Some((cost, projected, projected_side));
+                } else if best.is_none() {
+                    best = Some((incumbent, start.0, start.1));
                 }
                 if wrong < fewest_wrong {
                     fewest_wrong = wrong;
@@ -584,8 +593,7 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                 } else {
                     // Stalled: the primal method from the best feasible point.
                     pivoting = false;
-                    u = best.1;
-                    side = best.2;
+                    (u, side) = best.map_or(start, |b| (b.1, b.2));
                     continue;
                 }
                 for i in 0..N {
@@ -669,8 +677,7 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
         }
         if pivoting && status != AllocationStatus::Converged {
             // Stopped while pivoting: the best feasible point met (at worst the start).
-            u = best.1;
-            side = best.2;
+            (u, side) = best.map_or(start, |b| (b.1, b.2));
         }
         // Outputs.
         let mut command = SVector::<Real, N>::zeros();
