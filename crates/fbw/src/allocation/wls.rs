@@ -794,8 +794,16 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                     continue;
                 }
                 let (r_j, rest) = (&mut r[j][j..], &mut row[j + 1..]);
-                let h = crate::math::hypot(r_j[0], a);
-                let (cs, sn) = (r_j[0] / h, a / h);
+                // √(r² + a²) directly (the FPU's square root); hypot where the squares
+                // overflow or underflow.
+                let squares = r_j[0] * r_j[0] + a * a;
+                let h = if squares.is_normal() {
+                    crate::math::sqrt(squares)
+                } else {
+                    crate::math::hypot(r_j[0], a)
+                };
+                let inverse = 1.0 / h;
+                let (cs, sn) = (r_j[0] * inverse, a * inverse);
                 r_j[0] = h;
                 for (rk, ak) in r_j[1..].iter_mut().zip(rest.iter_mut()) {
                     let (x, y) = (*rk, *ak);
