@@ -107,10 +107,40 @@ fn report(o: &RunOutcome) {
     }
 }
 
+/// Flies a scenario file as `tiltsim run` does, writing its figure (PNG, SVG), summary
+/// (JSON) and time histories (CSV) into the test's scratch directory, and checks that they
+/// are there and that the summary's verdict is the run's.
+fn fly_with_outputs(name: &str) -> RunOutcome {
+    let s = scenario_file(name);
+    let stem = s.stem();
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("transition_scenarios")
+        .join(&stem);
+    let o = sim_cli::run_cli::fly(&s, Some(&dir), false, true, None).unwrap();
+    for ext in ["png", "svg", "json", "csv"] {
+        let f = dir.join(format!("{stem}.{ext}"));
+        let bytes = f.metadata().map(|m| m.len()).unwrap_or(0);
+        assert!(bytes > 100, "{name}: {} missing or empty", f.display());
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join(format!("{stem}.json"))).unwrap())
+            .unwrap();
+    assert_eq!(summary["passed"], o.passed(), "{name}: summary verdict");
+    assert_eq!(
+        summary["criteria"].as_array().map(Vec::len),
+        Some(o.criteria.len()),
+        "{name}: summary criteria"
+    );
+    eprintln!("{name}: figure and summary in {}", dir.display());
+    o
+}
+
 #[test]
 fn the_transition_scenarios_meet_their_criteria() {
-    // Each file flown with its own seed; all of its criteria must pass.
+    // Each file flown with its own seed as `tiltsim run` flies it (figure and summary
+    // written); all of its criteria must pass.
     for name in [
+        "evtol_transition.toml",
         "evtol_transition_turn15.toml",
         "evtol_transition_turn30.toml",
         "evtol_transition_climb2.toml",
@@ -121,7 +151,7 @@ fn the_transition_scenarios_meet_their_criteria() {
         "evtol_transition_headwind_turbulence.toml",
         "uam_transition.toml",
     ] {
-        let o = fly(&scenario_file(name));
+        let o = fly_with_outputs(name);
         eprintln!("{name}: {}", if o.passed() { "PASS" } else { "FAIL" });
         report(&o);
         assert!(o.divergence.is_none(), "{name}: {:?}", o.divergence);
