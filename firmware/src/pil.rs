@@ -13,7 +13,8 @@
 //!    appended to `trace` (24 values, f64 LE: speeds, tilts, surfaces). Each step's
 //!    instructions (SysTick under `-icount shift=0`, calibrated) and worst-case stack
 //!    (painting) are measured.
-//! 3. Report: the median and largest instructions per FBW step, the worst-case stack,
+//! 3. Report: the median, 90th and 99th percentile and largest instructions per FBW
+//!    step and the steps over 50 000 (the per-step target), the worst-case stack,
 //!    the cascade's size in RAM, and the largest difference from the recorded
 //!    (double-precision SIL) commands, `|u − u_SIL| / max(|u_SIL|, 1)`, as lines
 //!    `firmware-pil: figure NAME=VALUE`; the last line on success is `firmware-pil: OK`.
@@ -42,6 +43,9 @@ const BLOCK_CAPACITY: usize = 6144;
 const STEP_CAPACITY: usize = 1024;
 /// Most steps replayed (the instruction counts are kept for the median).
 const MAX_STEPS: usize = 1024;
+/// The per-step instruction target of the flight computer (a 1 kHz loop under a third of
+/// a 168 MHz Cortex-M4): the steps over it are counted and reported.
+const STEP_TARGET_INSTRUCTIONS: u32 = 50_000;
 
 /// The big state lives in static RAM (.bss), not on the 32 KiB stack: the parameter
 /// block, the cascade and the instruction counts of every step. Taken once, by
@@ -240,13 +244,22 @@ pub extern "C" fn firmware_main() -> ! {
     // 3. Report.
     let counts = &mut instructions[..steps];
     counts.sort_unstable();
-    let (median, max) = match counts.len() {
-        0 => (0, 0),
-        n => (counts[n / 2], counts[n - 1]),
+    let (median, p90, p99, max) = match counts.len() {
+        0 => (0, 0, 0, 0),
+        n => (
+            counts[n / 2],
+            counts[n * 9 / 10],
+            counts[n * 99 / 100],
+            counts[n - 1],
+        ),
     };
+    let over_target = counts
+        .iter()
+        .filter(|&&c| c > STEP_TARGET_INSTRUCTIONS)
+        .count();
     let _ = writeln!(
         out,
-        "firmware-pil: replayed {steps} steps; FBW step: median {median} instructions, largest {max} (resolution {}), worst-case stack {stack_max} bytes{}",
+        "firmware-pil: replayed {steps} steps; FBW step: median {median} instructions, 90th percentile {p90}, 99th {p99}, largest {max} (resolution {}), {over_target} steps over {STEP_TARGET_INSTRUCTIONS}; worst-case stack {stack_max} bytes{}",
         counter.resolution_instructions(),
         if stack_limit_reached { " (REACHED THE PAINTED LIMIT)" } else { "" }
     );
@@ -267,7 +280,13 @@ pub extern "C" fn firmware_main() -> ! {
         out,
         "firmware-pil: figure fbw_step_instructions_median={median}"
     );
+    let _ = writeln!(out, "firmware-pil: figure fbw_step_instructions_p90={p90}");
+    let _ = writeln!(out, "firmware-pil: figure fbw_step_instructions_p99={p99}");
     let _ = writeln!(out, "firmware-pil: figure fbw_step_instructions_max={max}");
+    let _ = writeln!(
+        out,
+        "firmware-pil: figure fbw_steps_over_target={over_target}"
+    );
     let _ = writeln!(out, "firmware-pil: figure fbw_step_stack_bytes={stack_max}");
     let _ = writeln!(
         out,
