@@ -41,7 +41,7 @@ use firmware::stack;
 const BLOCK_CAPACITY: usize = 6144;
 /// Largest flight-record step read [bytes].
 const STEP_CAPACITY: usize = 1024;
-/// Most steps replayed (the instruction counts are kept for the median).
+/// Most steps replayed (the instruction counts are kept for the median and percentiles).
 const MAX_STEPS: usize = 1024;
 /// The per-step instruction target of the flight computer (a 1 kHz loop under a third of
 /// a 168 MHz Cortex-M4): the steps over it are counted and reported.

@@ -473,14 +473,11 @@ pub fn pil_command(args: PilArgs) -> Result<bool> {
             |f| format!("first above 1e-3 at step {f}")
         )
     );
-    let within = args.max_sil_difference.is_none_or(|m| d <= m);
-    if !within {
-        println!(
-            "commands PIL vs SIL: {d:.3e} is over --max-sil-difference {:e}",
-            args.max_sil_difference.unwrap_or(f64::NAN)
-        );
+    let over = args.max_sil_difference.filter(|m| d > *m || d.is_nan());
+    if let Some(m) = over {
+        println!("commands PIL vs SIL: {d:.3e} is over --max-sil-difference {m:e}");
     }
-    let passed = o.passed() && within;
+    let passed = o.passed() && over.is_none();
     let summary = serde_json::json!({
         "scenario": s.path.display().to_string(),
         "steps": o.steps,

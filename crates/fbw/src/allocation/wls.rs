@@ -104,7 +104,8 @@ const MULTIPLIER_TOLERANCE: Real = 1.0e-10;
 /// Relative tolerance on the Lagrange multipliers in single precision: about 16 ulp of
 /// the multiplier's terms. With the multipliers taken from the dual (module header) the
 /// value does not matter on the eVTOL's transition in the loop (`tiltsim pil`): 1e-5,
-/// 1e-6, 1e-7 and 1e-10 give the same commands.
+/// 1e-6, 1e-7 and 1e-10 gave the same figures (instructions per step, difference from
+/// the double-precision flight).
 #[cfg(feature = "f32")]
 const MULTIPLIER_TOLERANCE: Real = 1.0e-6;
 
