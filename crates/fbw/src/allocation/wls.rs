@@ -32,7 +32,10 @@
 //! residual at `u_pref`, and `w` the least-squares solution of `[Ãᵀ; I] w ≈ [0; e]`,
 //! QR-factorized by Givens rotations of the n_F rows of `Ãᵀ` into the identity: cost
 //! O(n_F M²) rather than the primal O(M n_F²), the same condition number, no normal
-//! equations, R never singular. The dual is the weighted request residual,
+//! equations, R never singular. The scaled columns `W_v b_i` and `1/(√γ w_u,i)` are
+//! formed once per step, and the rotations of one row are unrolled over the `M` columns
+//! (on the Cortex-M4F an iteration of the eVTOL's 5 × 24 problem takes about 7 600
+//! instructions, README "Flight computer"). The dual is the weighted request residual,
 //! `W_v (B u − v) = −w`, so the multiplier of a held actuator comes without forming
 //! `B u − v` (whose cancellation single precision could not resolve):
 //! `g_i = −Σ_j w_v,j b_ji w_j + γ w_u,i² (u_i − u_pref,i)`; `g_i ≥ 0` at a lower bound
@@ -446,6 +449,7 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
         }
 
         // Block principal pivoting, then the primal active-set method (module header).
+        let columns = ScaledColumns::new(b, &w_v, w_u, self.sqrt_gamma, &movable);
         let objective = |x: &[Real; N]| {
             let mut cost = 0.0 as Real;
             for j in 0..M {
@@ -475,7 +479,7 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
             let mut g = wu2 * (u_i - pref[i]);
             let mut scale = wu2 * (u_i.abs() + pref[i].abs());
             for j in 0..M {
-                let t = w_v[j] * b[(j, i)] * dual[j];
+                let t = columns.weighted[i][j] * dual[j];
                 g -= t;
                 scale += t.abs();
             }
@@ -509,16 +513,8 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                     }
                 }
             }
-            let Some((solution, dual)) = Self::solve_free(
-                self.sqrt_gamma,
-                &self.settings.actuator_weights,
-                b,
-                &free,
-                nf,
-                &rhs,
-                &w_v,
-                &pref,
-            ) else {
+            let Some((solution, dual)) = Self::solve_free(&columns, &free, nf, &rhs, &w_v, &pref)
+            else {
                 status = AllocationStatus::Degenerate;
                 break;
             };
@@ -751,11 +747,8 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
     /// (which is already triangular): `O(n_F M²)` instead of the primal's `O(M n_F²)`,
     /// with the same condition number (`√(1 + σ_max(Ã)²)`) and no normal equations.
     /// `None` if anything overflowed.
-    #[allow(clippy::too_many_arguments)]
     fn solve_free(
-        sqrt_gamma: Real,
-        actuator_weights: &SVector<Real, N>,
-        b: &SMatrix<Real, M, N>,
+        columns: &ScaledColumns<M, N>,
         free: &[usize; N],
         nf: usize,
         rhs: &[Real; M],
@@ -763,21 +756,14 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
         pref: &[Real; N],
     ) -> Option<([Real; N], [Real; M])> {
         let nf = nf.min(N);
-        // e = W_v rhs − A p, and the scaled columns Ã (column c: free actuator free[c]).
+        // e = W_v rhs − A p.
         let mut e = [0.0 as Real; M];
         for j in 0..M {
             e[j] = w_v[j] * rhs[j];
         }
-        let mut a_t = [[0.0 as Real; M]; N];
-        let mut d_inv = [0.0 as Real; N];
-        for c in 0..nf {
-            let i = free[c];
-            d_inv[c] = 1.0 / (sqrt_gamma * actuator_weights[i]);
-            let column = b.column(i);
+        for &i in free.iter().take(nf) {
             for j in 0..M {
-                let a = w_v[j] * column[j];
-                e[j] -= a * pref[i];
-                a_t[c][j] = a * d_inv[c];
+                e[j] -= columns.weighted[i][j] * pref[i];
             }
         }
         // R (M × M, upper) starts as the identity with z = e; each row of Ãᵀ (right-hand
@@ -787,34 +773,9 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
             r_j[j] = 1.0;
         }
         let mut z = e;
-        for row in a_t.iter_mut().take(nf) {
-            let mut t = 0.0 as Real;
-            for j in 0..M {
-                let a = row[j];
-                if a == 0.0 {
-                    continue;
-                }
-                let (r_j, rest) = (&mut r[j][j..], &mut row[j + 1..]);
-                // √(r² + a²) directly (the FPU's square root); hypot where the squares
-                // overflow or underflow.
-                let squares = r_j[0] * r_j[0] + a * a;
-                let h = if squares.is_normal() {
-                    crate::math::sqrt(squares)
-                } else {
-                    crate::math::hypot(r_j[0], a)
-                };
-                let inverse = 1.0 / h;
-                let (cs, sn) = (r_j[0] * inverse, a * inverse);
-                r_j[0] = h;
-                for (rk, ak) in r_j[1..].iter_mut().zip(rest.iter_mut()) {
-                    let (x, y) = (*rk, *ak);
-                    *rk = cs * x + sn * y;
-                    *ak = cs * y - sn * x;
-                }
-                let zj = z[j];
-                z[j] = cs * zj + sn * t;
-                t = cs * t - sn * zj;
-            }
+        for &i in free.iter().take(nf) {
+            let mut row = columns.scaled(i);
+            rotate_row_into(&mut r, &mut z, &mut row);
         }
         let mut w = [0.0 as Real; M];
         for j in (0..M).rev() {
@@ -824,22 +785,115 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
             }
             w[j] = acc / r[j][j];
         }
-        // x = p + D⁻¹ Ãᵀ w; the rows of `a_t` were rotated in place, so Ãᵀ is formed
-        // again from B.
+        // x = p + D⁻¹ Ãᵀ w.
         let mut x = [0.0 as Real; N];
         for c in 0..nf {
             let i = free[c];
-            let column = b.column(i);
+            let row = columns.scaled(i);
             let mut y = 0.0 as Real;
             for j in 0..M {
-                y += w_v[j] * column[j] * d_inv[c] * w[j];
+                y += row[j] * w[j];
             }
-            x[c] = pref[i] + d_inv[c] * y;
+            x[c] = pref[i] + columns.d_inv[i] * y;
         }
         if x[..nf].iter().all(|v| v.is_finite()) && w.iter().all(|v| v.is_finite()) {
             Some((x, w))
         } else {
             None
         }
+    }
+}
+
+/// The movable actuators' columns of the subproblem, formed once per step: `W_v b_i` and
+/// `d_i⁻¹ = 1 / (√γ w_u,i)` (0 for the others).
+struct ScaledColumns<const M: usize, const N: usize> {
+    weighted: [[Real; M]; N],
+    d_inv: [Real; N],
+}
+
+impl<const M: usize, const N: usize> ScaledColumns<M, N> {
+    fn new(
+        b: &SMatrix<Real, M, N>,
+        w_v: &[Real; M],
+        w_u: &SVector<Real, N>,
+        sqrt_gamma: Real,
+        movable: &[bool; N],
+    ) -> Self {
+        let mut columns = Self {
+            weighted: [[0.0; M]; N],
+            d_inv: [0.0; N],
+        };
+        for i in 0..N {
+            if movable[i] {
+                columns.d_inv[i] = 1.0 / (sqrt_gamma * w_u[i]);
+                for j in 0..M {
+                    columns.weighted[i][j] = w_v[j] * b[(j, i)];
+                }
+            }
+        }
+        columns
+    }
+
+    /// Row `i` of `Ãᵀ`: `W_v b_i d_i⁻¹`.
+    #[inline(always)]
+    fn scaled(&self, i: usize) -> [Real; M] {
+        let d_inv = self.d_inv[i];
+        core::array::from_fn(|j| self.weighted[i][j] * d_inv)
+    }
+}
+
+/// One Givens rotation of `row` (right-hand side `t`) into row `j` of the upper
+/// triangular `r` (right-hand side `z[j]`), eliminating `row[j]`; nothing if it is 0.
+/// `√(r² + a²)` directly (the FPU's square root); `hypot` where the squares overflow or
+/// underflow. Constant `j` (the unrolled calls of [`rotate_row_into`]) lets the compiler
+/// unroll the row update.
+#[inline(always)]
+fn rotate_at<const M: usize>(
+    j: usize,
+    r: &mut [[Real; M]; M],
+    z: &mut [Real; M],
+    row: &mut [Real; M],
+    t: &mut Real,
+) {
+    let a = row[j];
+    if a == 0.0 {
+        return;
+    }
+    let r_jj = r[j][j];
+    let squares = r_jj * r_jj + a * a;
+    let h = if squares.is_normal() {
+        crate::math::sqrt(squares)
+    } else {
+        crate::math::hypot(r_jj, a)
+    };
+    let inverse = 1.0 / h;
+    let (cs, sn) = (r_jj * inverse, a * inverse);
+    r[j][j] = h;
+    for k in (j + 1)..M {
+        let (x, y) = (r[j][k], row[k]);
+        r[j][k] = cs * x + sn * y;
+        row[k] = cs * y - sn * x;
+    }
+    let zj = z[j];
+    z[j] = cs * zj + sn * *t;
+    *t = cs * *t - sn * zj;
+}
+
+/// Rotates `row` (right-hand side 0) into the upper triangular `r` (right-hand side `z`)
+/// by Givens rotations, column by column: the QR update of [`WlsAllocator::solve_free`].
+/// Unrolled for up to 8 virtual controls.
+#[inline(always)]
+fn rotate_row_into<const M: usize>(r: &mut [[Real; M]; M], z: &mut [Real; M], row: &mut [Real; M]) {
+    let mut t = 0.0 as Real;
+    macro_rules! unrolled {
+        ($($j:literal)*) => {$(
+            if $j < M {
+                rotate_at($j, r, z, row, &mut t);
+            }
+        )*};
+    }
+    unrolled!(0 1 2 3 4 5 6 7);
+    for j in 8..M {
+        rotate_at(j, r, z, row, &mut t);
     }
 }
