@@ -32,10 +32,13 @@
 //! residual at `u_pref`, and `w` the least-squares solution of `[Ãᵀ; I] w ≈ [0; e]`,
 //! QR-factorized by Givens rotations of the n_F rows of `Ãᵀ` into the identity: cost
 //! O(n_F M²) rather than the primal O(M n_F²), the same condition number, no normal
-//! equations, R never singular. The scaled columns `W_v b_i` and `1/(√γ w_u,i)` are
-//! formed once per step, and the rotations of one row are unrolled over the `M` columns
-//! (on the Cortex-M4F an iteration of the eVTOL's 5 × 24 problem takes about 7 600
-//! instructions, README "Flight computer"). The dual is the weighted request residual,
+//! equations, R never singular; then `Rᵀ z = e` (as `Kᵀ [0; e] = e`) and `R w = z`.
+//! The QR of an iteration starts from the factor saved after the leading rows (in
+//! index order, eight at a time) that its free set shares with the last iteration's:
+//! an iteration that swaps tilts rotates only the rows from the first changed one on.
+//! The scaled columns `W_v b_i` and `1/(√γ w_u,i)` are formed once per step, and the
+//! rotations of one row are unrolled over the `M` columns (README "Flight computer"
+//! has the instructions on the Cortex-M4F). The dual is the weighted request residual,
 //! `W_v (B u − v) = −w`, so the multiplier of a held actuator comes without forming
 //! `B u − v` (whose cancellation single precision could not resolve):
 //! `g_i = −Σ_j w_v,j b_ji w_j + γ w_u,i² (u_i − u_pref,i)`; `g_i ≥ 0` at a lower bound
@@ -450,6 +453,7 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
 
         // Block principal pivoting, then the primal active-set method (module header).
         let columns = ScaledColumns::new(b, &w_v, w_u, self.sqrt_gamma, &movable);
+        let mut factors = PrefixFactors::<M, N>::new();
         let objective = |x: &[Real; N]| {
             let mut cost = 0.0 as Real;
             for j in 0..M {
@@ -513,7 +517,8 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                     }
                 }
             }
-            let Some((solution, dual)) = Self::solve_free(&columns, &free, nf, &rhs, &w_v, &pref)
+            let Some((solution, dual)) =
+                Self::solve_free(&columns, &mut factors, &free, nf, &rhs, &w_v, &pref)
             else {
                 status = AllocationStatus::Degenerate;
                 break;
@@ -744,11 +749,13 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
     /// ```
     ///
     /// `K` is QR-factorized by Givens rotations of its `n_F` rows `Ãᵀ` into the identity
-    /// (which is already triangular): `O(n_F M²)` instead of the primal's `O(M n_F²)`,
-    /// with the same condition number (`√(1 + σ_max(Ã)²)`) and no normal equations.
-    /// `None` if anything overflowed.
+    /// (which is already triangular; [`PrefixFactors`]): `O(n_F M²)` instead of the
+    /// primal's `O(M n_F²)`, with the same condition number (`√(1 + σ_max(Ã)²)`) and no
+    /// normal equations. With `K = Q R`, `Kᵀ f = e` gives `Rᵀ (Qᵀ f) = e`, so `w` follows
+    /// from `R` and `e` by two triangular solves. `None` if anything overflowed.
     fn solve_free(
         columns: &ScaledColumns<M, N>,
+        factors: &mut PrefixFactors<M, N>,
         free: &[usize; N],
         nf: usize,
         rhs: &[Real; M],
@@ -766,16 +773,15 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                 e[j] -= columns.weighted[i][j] * pref[i];
             }
         }
-        // R (M × M, upper) starts as the identity with z = e; each row of Ãᵀ (right-hand
-        // side 0) is rotated into it.
-        let mut r = [[0.0 as Real; M]; M];
-        for (j, r_j) in r.iter_mut().enumerate() {
-            r_j[j] = 1.0;
-        }
-        let mut z = e;
-        for &i in free.iter().take(nf) {
-            let mut row = columns.scaled(i);
-            rotate_row_into(&mut r, &mut z, &mut row);
+        let r = factors.factor(columns, &free[..nf]);
+        // Rᵀ z = e (z = Q₁ᵀ f, since Kᵀ f = e), then R w = z.
+        let mut z = [0.0 as Real; M];
+        for j in 0..M {
+            let mut acc = e[j];
+            for k in 0..j {
+                acc -= r[k][j] * z[k];
+            }
+            z[j] = acc / r[j][j];
         }
         let mut w = [0.0 as Real; M];
         for j in (0..M).rev() {
@@ -842,19 +848,78 @@ impl<const M: usize, const N: usize> ScaledColumns<M, N> {
     }
 }
 
-/// One Givens rotation of `row` (right-hand side `t`) into row `j` of the upper
-/// triangular `r` (right-hand side `z[j]`), eliminating `row[j]`; nothing if it is 0.
-/// `√(r² + a²)` directly (the FPU's square root); `hypot` where the squares overflow or
-/// underflow. Constant `j` (the unrolled calls of [`rotate_row_into`]) lets the compiler
-/// unroll the row update.
+/// Rows of the free set between two saved factors of [`PrefixFactors`]. On the eVTOL's
+/// transition in the loop on the Cortex-M4F (`scripts/run-firmware-pil`) 8 gave the
+/// lowest median and largest FBW step of 2, 4, 6, 8 and 12: saving more often costs more
+/// copying than the rows it saves.
+const ROWS_PER_SAVED_FACTOR: usize = 8;
+/// Factors saved at most (rows beyond `ROWS_PER_SAVED_FACTOR · SAVED_FACTORS` are
+/// factored again every iteration).
+const SAVED_FACTORS: usize = 3;
+
+/// The triangular factors `R` of `K = [Ãᵀ; I]` of the last free set factored in this
+/// step, saved after every [`ROWS_PER_SAVED_FACTOR`] rows, so that the next iteration's
+/// QR starts from the last one saved within the rows it shares with the last set (the
+/// free actuators, in index order, before the first that changed).
+struct PrefixFactors<const M: usize, const N: usize> {
+    rows: [usize; N],
+    count: usize,
+    saved: [[[Real; M]; M]; SAVED_FACTORS],
+}
+
+impl<const M: usize, const N: usize> PrefixFactors<M, N> {
+    fn new() -> Self {
+        Self {
+            rows: [usize::MAX; N],
+            count: 0,
+            saved: [[[0.0; M]; M]; SAVED_FACTORS],
+        }
+    }
+
+    /// `R` of the free actuators `free` (upper triangular, positive diagonal): the saved
+    /// factor of the rows shared with the last call reused, the others rotated into it
+    /// by Givens rotations.
+    fn factor(&mut self, columns: &ScaledColumns<M, N>, free: &[usize]) -> [[Real; M]; M] {
+        let shared = free
+            .iter()
+            .zip(self.rows.iter().take(self.count))
+            .take_while(|(a, b)| a == b)
+            .count();
+        let reused = (shared / ROWS_PER_SAVED_FACTOR).min(SAVED_FACTORS);
+        let start = reused * ROWS_PER_SAVED_FACTOR;
+        let mut r = match reused.checked_sub(1).and_then(|k| self.saved.get(k)) {
+            Some(r) => *r,
+            None => {
+                let mut identity = [[0.0 as Real; M]; M];
+                for (j, r_j) in identity.iter_mut().enumerate() {
+                    r_j[j] = 1.0;
+                }
+                identity
+            }
+        };
+        for (c, &i) in free.iter().enumerate().skip(start) {
+            let mut row = columns.scaled(i);
+            rotate_row_into(&mut r, &mut row);
+            if let Some(name) = self.rows.get_mut(c) {
+                *name = i;
+            }
+            if (c + 1) % ROWS_PER_SAVED_FACTOR == 0 {
+                if let Some(slot) = self.saved.get_mut((c + 1) / ROWS_PER_SAVED_FACTOR - 1) {
+                    *slot = r;
+                }
+            }
+        }
+        self.count = free.len();
+        r
+    }
+}
+
+/// One Givens rotation of `row` into row `j` of the upper triangular `r`, eliminating
+/// `row[j]`; nothing if it is 0. `√(r² + a²)` directly (the FPU's square root); `hypot`
+/// where the squares overflow or underflow. Constant `j` (the unrolled calls of
+/// [`rotate_row_into`]) lets the compiler unroll the row update.
 #[inline(always)]
-fn rotate_at<const M: usize>(
-    j: usize,
-    r: &mut [[Real; M]; M],
-    z: &mut [Real; M],
-    row: &mut [Real; M],
-    t: &mut Real,
-) {
+fn rotate_at<const M: usize>(j: usize, r: &mut [[Real; M]; M], row: &mut [Real; M]) {
     let a = row[j];
     if a == 0.0 {
         return;
@@ -874,26 +939,21 @@ fn rotate_at<const M: usize>(
         r[j][k] = cs * x + sn * y;
         row[k] = cs * y - sn * x;
     }
-    let zj = z[j];
-    z[j] = cs * zj + sn * *t;
-    *t = cs * *t - sn * zj;
 }
 
-/// Rotates `row` (right-hand side 0) into the upper triangular `r` (right-hand side `z`)
-/// by Givens rotations, column by column: the QR update of [`WlsAllocator::solve_free`].
-/// Unrolled for up to 8 virtual controls.
+/// Rotates `row` into the upper triangular `r` by Givens rotations, column by column:
+/// the QR update of [`PrefixFactors::factor`]. Unrolled for up to 8 virtual controls.
 #[inline(always)]
-fn rotate_row_into<const M: usize>(r: &mut [[Real; M]; M], z: &mut [Real; M], row: &mut [Real; M]) {
-    let mut t = 0.0 as Real;
+fn rotate_row_into<const M: usize>(r: &mut [[Real; M]; M], row: &mut [Real; M]) {
     macro_rules! unrolled {
         ($($j:literal)*) => {$(
             if $j < M {
-                rotate_at($j, r, z, row, &mut t);
+                rotate_at($j, r, row);
             }
         )*};
     }
     unrolled!(0 1 2 3 4 5 6 7);
     for j in 8..M {
-        rotate_at(j, r, z, row, &mut t);
+        rotate_at(j, r, row);
     }
 }
