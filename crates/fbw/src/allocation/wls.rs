@@ -51,7 +51,8 @@
 //!    negative multiplier is freed. Many changes of the active set cost one iteration
 //!    (an actuator reversing inside its rate window, a rotor going from one speed limit
 //!    to the other). The iterates need not be feasible; the best feasible point met
-//!    (each iterate clamped into the bounds, by the cost) is kept.
+//!    (each iterate clamped into the bounds, by the cost) is kept; the clamped point's
+//!    weighted request residual is the iterate's, `−w`, plus the clamped moves.
 //! 2. When an iteration leaves no fewer actuators on the wrong side than the best one
 //!    before it, for more than [`BACKUP_SWEEPS`] iterations (block swaps can cycle on box
 //!    constraints), the **primal active-set method** of Härkegård's allocation
@@ -567,17 +568,38 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                     status = AllocationStatus::Converged;
                     break;
                 }
-                // The feasible point nearest this iterate, kept if the best so far.
+                // The feasible point nearest this iterate, kept if the best so far. Its
+                // weighted request residual is the iterate's, `−w` (the dual), plus the
+                // clamped actuators' moves: no sum over all columns of `B`.
                 let mut projected = x;
                 let mut projected_side = side;
+                let mut residual = [0.0 as Real; M];
+                for j in 0..M {
+                    residual[j] = -dual[j];
+                }
                 for c in 0..nf {
                     let i = free[c];
                     projected[i] = clamp(x[i], lower[i], upper[i]);
+                    let moved = projected[i] - x[i];
+                    if moved != 0.0 {
+                        for j in 0..M {
+                            residual[j] += columns.weighted[i][j] * moved;
+                        }
+                    }
                     if flip[i] != 0 {
                         projected_side[i] = flip[i] - 2;
                     }
                 }
-                let cost = objective(&projected);
+                let mut cost = 0.0 as Real;
+                for j in 0..M {
+                    cost += residual[j] * residual[j];
+                }
+                for i in 0..N {
+                    if movable[i] {
+                        let d = projected[i] - pref[i];
+                        cost += gamma * w_u[i] * w_u[i] * d * d;
+                    }
+                }
                 let incumbent = match best {
                     Some(b) => b.0,
                     None => objective(&start.0),
