@@ -455,22 +455,36 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
         // Block principal pivoting, then the primal active-set method (module header).
         let columns = ScaledColumns::new(b, &w_v, w_u, self.sqrt_gamma, &movable);
         let mut factors = PrefixFactors::<M, N>::new();
-        let objective = |x: &[Real; N]| {
-            let mut cost = 0.0 as Real;
-            for j in 0..M {
-                let mut r = -target[j];
-                for i in 0..N {
-                    if movable[i] {
-                        r += b[(j, i)] * x[i];
-                    }
+        let mut residual_at_preferred = [0.0 as Real; M];
+        for j in 0..M {
+            residual_at_preferred[j] = w_v[j] * target[j];
+        }
+        for i in 0..N {
+            if movable[i] {
+                for j in 0..M {
+                    residual_at_preferred[j] -= columns.weighted[i][j] * pref[i];
                 }
-                cost += w_v[j] * w_v[j] * r * r;
             }
+        }
+        // The cost of a feasible point (the start's; the clamped iterates' come from the
+        // dual below), column by column over the movable actuators.
+        let objective = |x: &[Real; N]| {
+            let mut residual = [0.0 as Real; M];
+            for j in 0..M {
+                residual[j] = -w_v[j] * target[j];
+            }
+            let mut cost = 0.0 as Real;
             for i in 0..N {
                 if movable[i] {
+                    for j in 0..M {
+                        residual[j] += columns.weighted[i][j] * x[i];
+                    }
                     let d = x[i] - pref[i];
                     cost += gamma * w_u[i] * w_u[i] * d * d;
                 }
+            }
+            for j in 0..M {
+                cost += residual[j] * residual[j];
             }
             cost
         };
@@ -504,7 +518,9 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
             iterations += 1;
             let mut free = [0_usize; N];
             let mut nf = 0;
-            let mut rhs = target;
+            // e = W_v (target − B_X u_X) − W_v B_F p_F: the residual at the preferred
+            // position less the held actuators' moves from it.
+            let mut e = residual_at_preferred;
             for i in 0..N {
                 if !movable[i] {
                     continue;
@@ -513,13 +529,14 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                     free[nf] = i;
                     nf += 1;
                 } else {
+                    let moved = u[i] - pref[i];
                     for j in 0..M {
-                        rhs[j] -= b[(j, i)] * u[i];
+                        e[j] -= columns.weighted[i][j] * moved;
                     }
                 }
             }
             let Some((solution, dual)) =
-                Self::solve_free(&columns, &mut factors, &free, nf, &rhs, &w_v, &pref)
+                Self::solve_free(&columns, &mut factors, &free, nf, &e, &pref)
             else {
                 status = AllocationStatus::Degenerate;
                 break;
@@ -763,10 +780,11 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
     }
 
     /// Least-squares solution over the free actuators `free[..nf]` (module header), in
-    /// its dual form: with `A = W_v B_F`, `D = √γ W_u,F` and `x = p + D⁻¹ y`,
+    /// its dual form: with `A = W_v B_F`, `D = √γ W_u,F`, `x = p + D⁻¹ y` and
+    /// `c = W_v (target − B_X u_X)` (the held actuators `X` at their bounds),
     ///
     /// ```text
-    /// min ‖A x − rhs‖² + ‖D (x − p)‖²  ⇔  min ‖Ã y − e‖² + ‖y‖²,  Ã = A D⁻¹, e = rhs − A p
+    /// min ‖A x − c‖² + ‖D (x − p)‖²  ⇔  min ‖Ã y − e‖² + ‖y‖²,  Ã = A D⁻¹, e = c − A p
     /// y = Ãᵀ w,  (Ã Ãᵀ + I) w = e  ⇔  w = argmin ‖K w − f‖,  K = [Ãᵀ; I_M], f = [0; e]
     /// ```
     ///
@@ -774,27 +792,17 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
     /// (which is already triangular; [`PrefixFactors`]): `O(n_F M²)` instead of the
     /// primal's `O(M n_F²)`, with the same condition number (`√(1 + σ_max(Ã)²)`) and no
     /// normal equations. With `K = Q R`, `Kᵀ f = e` gives `Rᵀ (Qᵀ f) = e`, so `w` follows
-    /// from `R` and `e` by two triangular solves. `None` if anything overflowed.
+    /// from `R` and `e` (formed by the caller) by two triangular solves. `None` if
+    /// anything overflowed.
     fn solve_free(
         columns: &ScaledColumns<M, N>,
         factors: &mut PrefixFactors<M, N>,
         free: &[usize; N],
         nf: usize,
-        rhs: &[Real; M],
-        w_v: &[Real; M],
+        e: &[Real; M],
         pref: &[Real; N],
     ) -> Option<([Real; N], [Real; M])> {
         let nf = nf.min(N);
-        // e = W_v rhs − A p.
-        let mut e = [0.0 as Real; M];
-        for j in 0..M {
-            e[j] = w_v[j] * rhs[j];
-        }
-        for &i in free.iter().take(nf) {
-            for j in 0..M {
-                e[j] -= columns.weighted[i][j] * pref[i];
-            }
-        }
         let r = factors.factor(columns, &free[..nf]);
         // Rᵀ z = e (z = Q₁ᵀ f, since Kᵀ f = e), then R w = z.
         let mut z = [0.0 as Real; M];
