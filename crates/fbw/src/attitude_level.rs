@@ -148,7 +148,7 @@ impl AttitudeLevel {
         airspeed_mps: Real,
         saturated: &[bool; 3],
     ) -> AttitudeOutput {
-        let p = self.params;
+        let p = &self.params;
         let mut euler_rate = Vector3::zeros();
         let mut euler_accel = Vector3::zeros();
         let mut euler_jerk = Vector3::zeros();

@@ -27,7 +27,7 @@
 use crate::effectiveness::{ActuatorVector, ACTUATORS, MAX_ENGINES, TILT_OFFSET};
 use crate::filters::{Filter, LowPass};
 use crate::inner_loop::{InnerLoop, InnerLoopInput, InnerLoopOutput, InnerLoopParams, InnerMode};
-use crate::math::{atan, cos, sin, Real};
+use crate::math::{atan, cos, sincos, Real};
 use crate::velocity_level::{
     VelocityLevel, VelocityLevelInput, VelocityLevelOutput, VelocityLevelParams,
 };
@@ -274,7 +274,7 @@ impl Cascade {
                 ),
                 None => (self.force_hold_n, self.force_hold_n),
             };
-            let psi = s.euler_rad[2];
+            let (sin_psi, cos_psi) = sincos(s.euler_rad[2]);
             let v = &s.gps_v_ned_mps;
             vl.step(&VelocityLevelInput {
                 airspeed_cmd_mps: if pilot.airspeed_mps.is_nan() {
@@ -288,7 +288,7 @@ impl Cascade {
                     pilot.climb_mps
                 },
                 pitot_mps: raw_airspeed,
-                ground_speed_mps: v[0] * cos(psi) + v[1] * sin(psi),
+                ground_speed_mps: v[0] * cos_psi + v[1] * sin_psi,
                 baro_altitude_m: s.baro_altitude_m,
                 specific_force_b_mps2: Vector3::new(
                     s.specific_force_b_mps2[0],

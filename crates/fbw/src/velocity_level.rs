@@ -336,6 +336,10 @@ pub struct VelocityLevelOutput {
 pub struct VelocityLevel {
     p: VelocityLevelParams,
     dt_s: Real,
+    /// Per-step gains `1 − e^(−dt/τ)` of the inversion filter and the actuator lag
+    /// (1 for τ = 0).
+    inversion_filter_gain: Real,
+    actuator_lag_gain: Real,
     // Observers.
     v_hat_mps: Real,
     bx_hat_mps2: Real,
@@ -361,8 +365,8 @@ pub struct VelocityLevel {
 
 /// `R_θΦ = R_y(θ) R_x(Φ)`: body axes to the heading-level frame.
 fn body_to_level(roll_rad: Real, pitch_rad: Real) -> Matrix3<Real> {
-    let (sf, cf) = (crate::math::sin(roll_rad), crate::math::cos(roll_rad));
-    let (st, ct) = (crate::math::sin(pitch_rad), crate::math::cos(pitch_rad));
+    let (sf, cf) = crate::math::sincos(roll_rad);
+    let (st, ct) = crate::math::sincos(pitch_rad);
     Matrix3::new(
         ct,
         st * sf,
@@ -433,9 +437,18 @@ impl VelocityLevel {
                 reason: "must be finite, the lowest ≤ 0 ≤ the highest",
             });
         }
+        let step_gain = |tau: Real| {
+            if tau > 0.0 {
+                1.0 - crate::math::exp(-dt_s / tau)
+            } else {
+                1.0
+            }
+        };
         let mut s = Self {
             p: params,
             dt_s,
+            inversion_filter_gain: step_gain(params.inversion_filter_s),
+            actuator_lag_gain: step_gain(params.actuator_lag_s),
             v_hat_mps: 0.0,
             bx_hat_mps2: 0.0,
             h_hat_m: 0.0,
@@ -505,7 +518,7 @@ impl VelocityLevel {
 
     /// One step (module header).
     pub fn step(&mut self, input: &VelocityLevelInput) -> VelocityLevelOutput {
-        let p = self.p;
+        let p = &self.p;
         let dt = self.dt_s;
         let g = p.gravity_mps2;
         let m = p.mass_kg;
@@ -602,14 +615,7 @@ impl VelocityLevel {
             + self.int_h_mps2;
 
         // Incremental inversion.
-        let lp = |tau: Real| {
-            if tau > 0.0 {
-                1.0 - crate::math::exp(-dt / tau)
-            } else {
-                1.0
-            }
-        };
-        let (k_f, k_act) = (lp(p.inversion_filter_s), lp(p.actuator_lag_s));
+        let (k_f, k_act) = (self.inversion_filter_gain, self.actuator_lag_gain);
         for k in 0..2 {
             let f = finite_or(input.achieved_force_n[k], self.force_lag_n[k]);
             self.force_lag_n[k] += k_act * (f - self.force_lag_n[k]);
@@ -669,7 +675,7 @@ impl VelocityLevel {
             let h = finite_or(input.baro_altitude_m, 0.0);
             let f = input.achieved_force_n;
             self.reset(v, h, self.attitude_rad, f);
-            let s0 = p.schedule.at(self.v_hat_mps);
+            let s0 = self.p.schedule.at(self.v_hat_mps);
             return VelocityLevelOutput {
                 force_request_n: self.force_f_n,
                 pitch_cmd_rad: s0.pitch_rad + self.pitch_corr_rad,
