@@ -880,8 +880,9 @@ impl<const M: usize, const N: usize> ScaledColumns<M, N> {
 
 /// Rows of the free set between two saved factors of [`PrefixFactors`]. On the eVTOL's
 /// transition in the loop on the Cortex-M4F (`scripts/run-firmware-pil`) 8 gave the
-/// lowest median and largest FBW step of 2, 4, 6, 8 and 12: saving more often costs more
-/// copying than the rows it saves.
+/// smallest largest FBW step of 2, 4, 6, 8 and 12 (75 760 instructions; 79 680, 76 680,
+/// 78 920, 85 320), its median 120 above the lowest (12's 28 160): saving more often
+/// costs more copying than the rows it saves, less often reuses fewer rows.
 const ROWS_PER_SAVED_FACTOR: usize = 8;
 /// Factors saved at most (rows beyond `ROWS_PER_SAVED_FACTOR · SAVED_FACTORS` are
 /// factored again every iteration).
