@@ -56,6 +56,21 @@
 //! them the speeds and tilts wander in the allocation's null space, towards rotors at
 //! their limits).
 //!
+//! The correction's nose-up limit `ΔΘ_max` rises to `ΔΘ_brake` while the airspeed
+//! reference decelerates (`a_target < −a_decel/2`: braking while climbing needs the
+//! nose higher than the lift share does) and comes back to `ΔΘ_max` with the washout's
+//! time constant, never rising meanwhile; its nose-down limit `ΔΘ_down` may be wider
+//! (a steady updraft `w` asks for `w/V` of nose-down attitude to hold the altitude).
+//!
+//! # The propellers' body-z band in wing-borne flight
+//! The inversion measures a vertical gust as an acceleration and asks the propellers to
+//! cancel it; in cruise they can only do so by tilting up, differentially, against the
+//! moments. With `cruise_force_z_band_time_constant_s` τ_z > 0 the allocator is asked for
+//! `Z̃ + clamp(Z_req − Z̃, ±m g (c + 1 − σ))`, `Z̃` the request low-passed at τ_z: the
+//! propellers follow the request's slow part (a turn, a climb) and, in cruise, at most
+//! `c m g` of its fast part; the pitch correction, which sees the whole request, moves the
+//! rest onto the wing. In hover (σ = 0) the band is wider than the weight.
+//!
 //! # Flight phase
 //! By the schedule's airframe share at `V̂`: hover below [`HOVER_SHARE`], cruise above
 //! [`CRUISE_SHARE`], transition between.
@@ -255,6 +270,17 @@ pub struct VelocityLevelParams {
     pub pitch_correction_limit_rad: Real,
     /// Limit of the integrators' contribution to each acceleration \[m/s²\].
     pub integrator_limit_mps2: Real,
+    /// Nose-down limit of the pitch correction \[rad\] (below `pitch_correction_limit_rad`:
+    /// that limit).
+    pub pitch_correction_down_limit_rad: Real,
+    /// Nose-up limit of the pitch correction while the airspeed reference decelerates
+    /// \[rad\] (below `pitch_correction_limit_rad`: that limit).
+    pub pitch_brake_limit_rad: Real,
+    /// Half-width of the propellers' body-z band in wing-borne flight, as a share `c` of
+    /// the weight (module header).
+    pub cruise_force_z_band: Real,
+    /// Time constant of the band's centre \[s\] (0: no band).
+    pub cruise_force_z_band_time_constant_s: Real,
     /// The level-flight trims.
     pub schedule: TransitionSchedule,
 }
@@ -336,10 +362,13 @@ pub struct VelocityLevelOutput {
 pub struct VelocityLevel {
     p: VelocityLevelParams,
     dt_s: Real,
-    /// Per-step gains `1 − e^(−dt/τ)` of the inversion filter and the actuator lag
-    /// (1 for τ = 0).
+    /// Per-step gains `1 − e^(−dt/τ)` of the inversion filter, the actuator lag, the
+    /// body-z band's centre and the pitch correction's return to its nose-up limit (1 for
+    /// τ = 0).
     inversion_filter_gain: Real,
     actuator_lag_gain: Real,
+    force_z_centre_gain: Real,
+    pitch_return_gain: Real,
     // Observers.
     v_hat_mps: Real,
     bx_hat_mps2: Real,
@@ -358,6 +387,7 @@ pub struct VelocityLevel {
     // Inversion.
     accel_h_f: [Real; 2],
     force_lag_n: [Real; 2],
+    force_z_centre_n: Real,
     force_f_n: [Real; 2],
     attitude_rad: [Real; 2],
     specific_force_b: Vector3<Real>,
@@ -426,6 +456,16 @@ impl VelocityLevel {
             ("backward_force_ratio", p.backward_force_ratio),
             ("pitch_correction_limit_rad", p.pitch_correction_limit_rad),
             ("integrator_limit_mps2", p.integrator_limit_mps2),
+            (
+                "pitch_correction_down_limit_rad",
+                p.pitch_correction_down_limit_rad,
+            ),
+            ("pitch_brake_limit_rad", p.pitch_brake_limit_rad),
+            ("cruise_force_z_band", p.cruise_force_z_band),
+            (
+                "cruise_force_z_band_time_constant_s",
+                p.cruise_force_z_band_time_constant_s,
+            ),
         ] {
             non_negative(name, v)?;
         }
@@ -449,6 +489,8 @@ impl VelocityLevel {
             dt_s,
             inversion_filter_gain: step_gain(params.inversion_filter_s),
             actuator_lag_gain: step_gain(params.actuator_lag_s),
+            force_z_centre_gain: step_gain(params.cruise_force_z_band_time_constant_s),
+            pitch_return_gain: step_gain(params.pitch_washout_s),
             v_hat_mps: 0.0,
             bx_hat_mps2: 0.0,
             h_hat_m: 0.0,
@@ -463,6 +505,7 @@ impl VelocityLevel {
             pitch_corr_rad: 0.0,
             accel_h_f: [0.0; 2],
             force_lag_n: [0.0; 2],
+            force_z_centre_n: 0.0,
             force_f_n: [0.0; 2],
             attitude_rad: [0.0; 2],
             specific_force_b: Vector3::new(0.0, 0.0, -params.gravity_mps2),
@@ -510,6 +553,7 @@ impl VelocityLevel {
         self.accel_h_f = [0.0; 2];
         let f = [finite_or(force_n[0], 0.0), finite_or(force_n[1], 0.0)];
         self.force_lag_n = f;
+        self.force_z_centre_n = f[1];
         self.force_f_n = f;
         self.specific_force_b = body_to_level(self.attitude_rad[0], self.attitude_rad[1])
             .transpose()
@@ -639,15 +683,37 @@ impl VelocityLevel {
         // Lift sharing through pitch.
         let s = p.schedule.at(v_hat);
         let share = s.airframe_share;
+        let force_z = if p.cruise_force_z_band_time_constant_s > 0.0 {
+            self.force_z_centre_n += self.force_z_centre_gain
+                * (finite_or(force[1], self.force_z_centre_n) - self.force_z_centre_n);
+            let band = m * g * (p.cruise_force_z_band + 1.0 - share);
+            self.force_z_centre_n + (force[1] - self.force_z_centre_n).clamp(-band, band)
+        } else {
+            force[1]
+        };
+        let force_alloc = [force[0], force_z];
         let climl = p.pitch_correction_limit_rad;
         let brake_unmet =
             (force_x_raw.min(input.requested_force_n[0]) - input.achieved_force_n[0]).min(0.0);
         let brake_unmet = finite_or(brake_unmet, 0.0);
+        let corr_before = self.pitch_corr_rad;
         self.pitch_corr_rad += dt
             * (-p.pitch_gain_radps * share * (force[1] - s.force_z_n) / (m * g)
                 - p.pitch_brake_gain_radps * brake_unmet / (m * g)
                 - (1.0 - share) * self.pitch_corr_rad / p.pitch_washout_s);
-        self.pitch_corr_rad = self.pitch_corr_rad.clamp(-climl, climl);
+        let brake_limit = p.pitch_brake_limit_rad.max(climl);
+        let up = if a_target < -0.5 * p.airspeed_decel_limit_mps2 {
+            brake_limit
+        } else {
+            climl
+        };
+        if self.pitch_corr_rad > up {
+            // Above the nose-up limit when a brake ends: back to it, never further up.
+            let back = up + (corr_before - up).max(0.0) * (1.0 - self.pitch_return_gain);
+            self.pitch_corr_rad = self.pitch_corr_rad.min(back);
+        }
+        let down = p.pitch_correction_down_limit_rad.max(climl);
+        self.pitch_corr_rad = self.pitch_corr_rad.clamp(-down, brake_limit);
 
         // A state driven non-finite (overflowing inputs) restarts from the measurements.
         let state = [
@@ -669,6 +735,7 @@ impl VelocityLevel {
             self.force_f_n[1],
             self.force_lag_n[0],
             self.force_lag_n[1],
+            self.force_z_centre_n,
         ];
         if state.iter().any(|x| !x.is_finite()) || !(force[0].is_finite() && force[1].is_finite()) {
             let v = finite_or(input.pitot_mps, 0.0);
@@ -702,7 +769,7 @@ impl VelocityLevel {
             FlightPhase::Transition
         };
         VelocityLevelOutput {
-            force_request_n: force,
+            force_request_n: force_alloc,
             pitch_cmd_rad: s.pitch_rad + self.pitch_corr_rad,
             preferred_tilt_rad: s.tilt_rad,
             preferred_speed_revps: s.speed_revps,

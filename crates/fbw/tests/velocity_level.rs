@@ -1,7 +1,8 @@
 //! The velocity level (METHODS §3.5) against closed forms: the observers converge on
 //! exact measurements of a known motion, the schedule interpolates linearly, the
-//! incremental inversion asks for `m Δa` more force, and arbitrary inputs give finite
-//! outputs.
+//! incremental inversion asks for `m Δa` more force, the propellers' body-z band and the
+//! pitch correction's limits hold, and
+//! arbitrary inputs give finite outputs.
 use fbw::effectiveness::MAX_ENGINES;
 use fbw::velocity_level::{
     SchedulePoint, TransitionSchedule, VelocityLevel, VelocityLevelInput, VelocityLevelParams,
@@ -46,6 +47,10 @@ fn params() -> VelocityLevelParams {
         pitch_washout_s: 3.0,
         pitch_correction_limit_rad: 0.14,
         integrator_limit_mps2: 2.0,
+        cruise_force_z_band: 1.0,
+        cruise_force_z_band_time_constant_s: 0.0,
+        pitch_brake_limit_rad: 0.0,
+        pitch_correction_down_limit_rad: 0.0,
         schedule: TransitionSchedule::new(&[
             point(0.0, 1.5, 0.0, -380.0, 0.0),
             point(20.0, 0.5, 0.1, -40.0, 0.8),
@@ -206,6 +211,114 @@ fn commands_outside_the_envelope_are_limited_and_reported() {
     assert!(!o.airspeed_cmd_limited && !o.climb_cmd_limited);
 }
 
+/// `params()` with the limits and the body-z band of wing-borne flight on.
+fn limited_params() -> VelocityLevelParams {
+    VelocityLevelParams {
+        pitch_correction_down_limit_rad: 0.2,
+        pitch_brake_limit_rad: 0.25,
+        cruise_force_z_band: 0.3,
+        cruise_force_z_band_time_constant_s: 2.0,
+        ..params()
+    }
+}
+
+#[test]
+fn an_updraft_beyond_the_band_is_not_asked_of_the_propellers_at_once() {
+    // Cruise at 26 m/s, wings and nose level (airframe share 1, schedule Z 0) with the
+    // propellers at the schedule's force; an updraft lifts the aircraft at 6 m/s²: the inversion asks for
+    // m × 6 ≈ 234 N of downward force, 0.61 of the weight. Without the band the request
+    // goes to the allocator; with it the request stays within 0.3 m g (the band's
+    // half-width at share 1) of its centre, the request low-passed at 2 s.
+    let dt = 0.01;
+    let pf = params();
+    let pb = VelocityLevelParams {
+        cruise_force_z_band: 0.3,
+        cruise_force_z_band_time_constant_s: 2.0,
+        ..pf
+    };
+    let mut banded = VelocityLevel::new(pb, dt).unwrap();
+    let mut free = VelocityLevel::new(pf, dt).unwrap();
+    for vl in [&mut banded, &mut free] {
+        vl.reset(26.0, 50.0, [0.0, 0.0], [0.0, 0.0]);
+    }
+    let mut input = level_input(26.0, 50.0, Vector3::new(0.0, 0.0, -(G + 6.0)), [0.0, 0.0]);
+    input.airspeed_cmd_mps = 26.0;
+    let band = 0.3 * pb.mass_kg * G;
+    let k = 1.0 - (-dt / 2.0f64).exp();
+    let mut centre = 0.0;
+    let mut widest = 0.0f64;
+    for step in 0..100 {
+        let (b, f) = (banded.step(&input), free.step(&input));
+        let raw = f.force_request_n[1];
+        centre += k * (raw - centre);
+        let expected = centre + (raw - centre).clamp(-band, band);
+        assert!(
+            (b.force_request_n[1] - expected).abs() < 1e-9,
+            "step {step}: {} vs {expected}",
+            b.force_request_n[1]
+        );
+        // The wing is asked for the rest: the pitch correction sees the whole request.
+        assert_eq!(b.pitch_correction_rad, f.pitch_correction_rad);
+        widest = widest.max(raw - b.force_request_n[1]);
+    }
+    assert!(widest > 50.0, "the band never bound ({widest} N)");
+    let f = free.step(&input).force_request_n[1];
+    // Without the band the propellers are asked for the gust's m × 6 and more (the
+    // altitude law adds its own as the estimate rises).
+    assert!(f > pf.mass_kg * 6.0, "free request {f}");
+}
+
+#[test]
+fn the_pitch_correction_keeps_its_nose_up_nose_down_and_brake_limits() {
+    // Level cruise at 26 m/s (share 1): a request beyond the schedule's Z drives the
+    // correction at k_Θ (Z_req − Z_s)/(m g); it stops at 0.14 rad nose-up and at 0.2 rad
+    // nose-down. While the airspeed reference decelerates the nose-up limit is the brake's
+    // 0.25 rad; once the deceleration ends the correction returns to 0.14 rad with the
+    // washout's time constant, never rising meanwhile.
+    let dt = 0.01;
+    let p = limited_params();
+    let run = |a_up: f64, cmd: f64, steps: usize, vl: &mut VelocityLevel| {
+        let mut input = level_input(26.0, 50.0, Vector3::new(0.0, 0.0, -(G + a_up)), [0.0, 0.0]);
+        input.airspeed_cmd_mps = cmd;
+        (0..steps)
+            .map(|_| vl.step(&input).pitch_correction_rad)
+            .collect::<Vec<_>>()
+    };
+    let mut vl = VelocityLevel::new(p, dt).unwrap();
+    vl.reset(26.0, 50.0, [0.0, 0.06], [0.0, 0.0]);
+    // A downdraft (the aircraft sinks at 2 m/s²): the request asks for lift, nose up.
+    let up = run(-2.0, 26.0, 3000, &mut vl);
+    assert!(
+        (up.last().unwrap() - 0.14).abs() < 1e-12,
+        "{}",
+        up.last().unwrap()
+    );
+    assert!(up.iter().all(|&c| c <= 0.14 + 1e-12));
+    // An updraft: nose down, to 0.2 rad.
+    let down = run(2.0, 26.0, 3000, &mut vl);
+    assert!(
+        (down.last().unwrap() + 0.2).abs() < 1e-12,
+        "{}",
+        down.last().unwrap()
+    );
+    // Braking (5 m/s commanded) with the downdraft's lift request: up to the brake's
+    // 0.25 rad.
+    let brake = run(-2.0, 5.0, 3000, &mut vl);
+    let top = brake.iter().cloned().fold(f64::MIN, f64::max);
+    assert!(top > 0.14 + 0.05 && top <= 0.25 + 1e-12, "{top}");
+    // The command back at the estimate: the deceleration ends, the correction returns.
+    let back = run(-2.0, 26.0, 3000, &mut vl);
+    assert!(
+        back.windows(2).all(|w| w[1] <= w[0] + 1e-12),
+        "rose while returning"
+    );
+    assert!(
+        (back.last().unwrap() - 0.14).abs() < 0.01,
+        "{}",
+        back.last().unwrap()
+    );
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 256, failure_persistence: None, ..ProptestConfig::default() })]
 
@@ -216,8 +329,9 @@ proptest! {
         ]), 1..40),
     ) {
         let mut vl = VelocityLevel::new(params(), 0.01).unwrap();
+        let mut vl_limited = VelocityLevel::new(limited_params(), 0.01).unwrap();
         for x in steps {
-            let o = vl.step(&VelocityLevelInput {
+            let input = VelocityLevelInput {
                 airspeed_cmd_mps: x[0],
                 climb_cmd_mps: x[1],
                 pitot_mps: x[2],
@@ -227,10 +341,12 @@ proptest! {
                 attitude_rad: [x[8], x[9]],
                 achieved_force_n: [x[10], x[11]],
                 requested_force_n: [x[11], x[10]],
-            });
-            let all = [o.force_request_n[0], o.force_request_n[1], o.pitch_cmd_rad,
-                o.preferred_tilt_rad, o.airspeed_mps, o.altitude_m, o.climb_mps];
-            prop_assert!(all.iter().all(|v| v.is_finite()), "{:?}", o);
+            };
+            for o in [vl.step(&input), vl_limited.step(&input)] {
+                let all = [o.force_request_n[0], o.force_request_n[1], o.pitch_cmd_rad,
+                    o.preferred_tilt_rad, o.airspeed_mps, o.altitude_m, o.climb_mps];
+                prop_assert!(all.iter().all(|v| v.is_finite()), "{:?}", o);
+            }
         }
     }
 }

@@ -32,7 +32,13 @@
 //! pitch_washout_s = 3.0
 //! pitch_correction_limit_deg = 4.0   # keeps α below the stall while braking
 //! integrator_limit_mps2 = 2.0
+//! pitch_correction_down_limit_deg = 0.0   # nose-down limit (0: pitch_correction_limit_deg)
+//! pitch_brake_limit_deg = 0.0             # nose-up limit while braking (0: the same)
+//! cruise_force_z_band = 0.0               # propellers' fast body-z share in cruise (× m g)
+//! cruise_force_z_band_time_constant_s = 0.0   # centre of that band (0: no band)
 //! ```
+//! The defaults of the last four leave those limits off; the eVTOL's file sets them
+//! (`fbw::velocity_level`'s header states the laws).
 use crate::aircraft_file::Aircraft;
 use crate::error::{Error, Result};
 use crate::trim_presets::{TiltSetting, TrimRequest};
@@ -116,6 +122,20 @@ pub struct VelocityFile {
     /// Integrator limit \[m/s²\].
     #[serde(default = "d_int_limit")]
     pub integrator_limit_mps2: f64,
+    /// Half-width of the propellers' body-z band in wing-borne flight, as a share of the
+    /// weight.
+    #[serde(default)]
+    pub cruise_force_z_band: f64,
+    /// Time constant of the centre of that band \[s\] (0: no band).
+    #[serde(default)]
+    pub cruise_force_z_band_time_constant_s: f64,
+    /// Upper limit of the pitch correction while the airspeed reference decelerates
+    /// \[deg\] (0: `pitch_correction_limit_deg`).
+    #[serde(default)]
+    pub pitch_brake_limit_deg: f64,
+    /// Nose-down limit of the pitch correction \[deg\] (0: `pitch_correction_limit_deg`).
+    #[serde(default)]
+    pub pitch_correction_down_limit_deg: f64,
 }
 
 fn d_airspeed_observer() -> f64 {
@@ -323,6 +343,10 @@ pub fn velocity_params(
         pitch_washout_s: f.pitch_washout_s,
         pitch_correction_limit_rad: f.pitch_correction_limit_deg * DEG,
         integrator_limit_mps2: f.integrator_limit_mps2,
+        cruise_force_z_band: f.cruise_force_z_band,
+        cruise_force_z_band_time_constant_s: f.cruise_force_z_band_time_constant_s,
+        pitch_brake_limit_rad: f.pitch_brake_limit_deg * DEG,
+        pitch_correction_down_limit_rad: f.pitch_correction_down_limit_deg * DEG,
         schedule,
     })
 }
