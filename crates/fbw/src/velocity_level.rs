@@ -61,6 +61,10 @@
 //! nose higher than the lift share does) and comes back to `ΔΘ_max` with the washout's
 //! time constant, never rising meanwhile; its nose-down limit `ΔΘ_down` may be wider
 //! (a steady updraft `w` asks for `w/V` of nose-down attitude to hold the altitude).
+//! Past `α_max` (when set) the correction comes down at `(α̂ − α_max)/τ_α`
+//! ([`ALPHA_PULL_DOWN_S`]) whatever drives it, `α̂ = (Θ − ḣ̂/V̂)/cos Φ` from the attitude
+//! and the flight path (small angles, a coordinated turn, still air: a vertical gust is
+//! not in it).
 //!
 //! # The propellers' body-z band in wing-borne flight
 //! The inversion measures a vertical gust as an acceleration and asks the propellers to
@@ -101,6 +105,9 @@ pub const MAX_SCHEDULE_POINTS: usize = 24;
 pub const HOVER_SHARE: Real = 0.1;
 /// Airframe share of lift above which the phase is cruise.
 pub const CRUISE_SHARE: Real = 0.9;
+/// Time constant of the pitch correction's pull-down past the angle-of-attack limit
+/// (the correction falls at `(α̂ − α_max) / τ`) \[s\].
+pub const ALPHA_PULL_DOWN_S: Real = 0.5;
 /// Unmet force (share of the weight) above which a force axis counts as saturated.
 pub const FORCE_SATURATION_FRACTION: Real = 0.02;
 
@@ -276,6 +283,9 @@ pub struct VelocityLevelParams {
     /// Nose-up limit of the pitch correction while the airspeed reference decelerates
     /// \[rad\] (below `pitch_correction_limit_rad`: that limit).
     pub pitch_brake_limit_rad: Real,
+    /// Angle of attack above which the pitch correction is pulled down \[rad\] (0: off;
+    /// module header).
+    pub alpha_limit_rad: Real,
     /// Half-width of the propellers' body-z band in wing-borne flight, as a share `c` of
     /// the weight (module header).
     pub cruise_force_z_band: Real,
@@ -461,6 +471,7 @@ impl VelocityLevel {
                 p.pitch_correction_down_limit_rad,
             ),
             ("pitch_brake_limit_rad", p.pitch_brake_limit_rad),
+            ("alpha_limit_rad", p.alpha_limit_rad),
             ("cruise_force_z_band", p.cruise_force_z_band),
             (
                 "cruise_force_z_band_time_constant_s",
@@ -711,6 +722,17 @@ impl VelocityLevel {
             // Above the nose-up limit when a brake ends: back to it, never further up.
             let back = up + (corr_before - up).max(0.0) * (1.0 - self.pitch_return_gain);
             self.pitch_corr_rad = self.pitch_corr_rad.min(back);
+        }
+        // Angle of attack from the attitude and the flight path (small angles, a
+        // coordinated turn, still air): past the limit the correction comes down.
+        if p.alpha_limit_rad > 0.0 && v_hat > p.pitot_min_airspeed_mps {
+            let (roll, pitch) = (self.attitude_rad[0], self.attitude_rad[1]);
+            let alpha = (pitch - self.vz_hat_mps / v_hat) / crate::math::cos(roll).max(0.5);
+            let excess = alpha - p.alpha_limit_rad;
+            if excess > 0.0 {
+                let cap = corr_before - dt * excess / ALPHA_PULL_DOWN_S;
+                self.pitch_corr_rad = self.pitch_corr_rad.min(cap);
+            }
         }
         let down = p.pitch_correction_down_limit_rad.max(climl);
         self.pitch_corr_rad = self.pitch_corr_rad.clamp(-down, brake_limit);

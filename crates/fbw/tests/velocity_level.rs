@@ -50,6 +50,7 @@ fn params() -> VelocityLevelParams {
         cruise_force_z_band: 1.0,
         cruise_force_z_band_time_constant_s: 0.0,
         pitch_brake_limit_rad: 0.0,
+        alpha_limit_rad: 0.0,
         pitch_correction_down_limit_rad: 0.0,
         schedule: TransitionSchedule::new(&[
             point(0.0, 1.5, 0.0, -380.0, 0.0),
@@ -218,6 +219,7 @@ fn limited_params() -> VelocityLevelParams {
         pitch_brake_limit_rad: 0.25,
         cruise_force_z_band: 0.3,
         cruise_force_z_band_time_constant_s: 2.0,
+        alpha_limit_rad: 0.17,
         ..params()
     }
 }
@@ -317,6 +319,35 @@ fn the_pitch_correction_keeps_its_nose_up_nose_down_and_brake_limits() {
         "{}",
         back.last().unwrap()
     );
+}
+
+#[test]
+fn past_the_angle_of_attack_limit_the_pitch_correction_comes_down() {
+    // Level at 26 m/s, nose 12° up in a 30° bank (α̂ = 0.209/cos 30° = 13.9°), a
+    // downdraft's lift request driving the correction nose-up: with a 10° limit the
+    // correction falls at (α̂ − 10°)/0.5 s instead of rising to its 0.14 rad limit.
+    let dt = 0.01;
+    let limited = VelocityLevelParams {
+        alpha_limit_rad: 10f64.to_radians(),
+        ..params()
+    };
+    let attitude = [30f64.to_radians(), 12f64.to_radians()];
+    let mut input = level_input(26.0, 50.0, Vector3::new(0.0, 0.0, -(G - 2.0)), [0.0, 0.0]);
+    input.airspeed_cmd_mps = 26.0;
+    input.attitude_rad = attitude;
+    let (mut with, mut without) = (
+        VelocityLevel::new(limited, dt).unwrap(),
+        VelocityLevel::new(params(), dt).unwrap(),
+    );
+    with.reset(26.0, 50.0, attitude, [0.0, 0.0]);
+    without.reset(26.0, 50.0, attitude, [0.0, 0.0]);
+    let (mut c_with, mut c_without) = (0.0, 0.0);
+    for _ in 0..100 {
+        c_with = with.step(&input).pitch_correction_rad;
+        c_without = without.step(&input).pitch_correction_rad;
+    }
+    assert!(c_without > 0.0, "without the limit: {c_without}");
+    assert!(c_with < -0.05, "with the limit: {c_with}");
 }
 
 proptest! {

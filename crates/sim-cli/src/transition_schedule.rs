@@ -34,10 +34,11 @@
 //! integrator_limit_mps2 = 2.0
 //! pitch_correction_down_limit_deg = 0.0   # nose-down limit (0: pitch_correction_limit_deg)
 //! pitch_brake_limit_deg = 0.0             # nose-up limit while braking (0: the same)
+//! alpha_limit_deg = 0.0                   # estimated α past which the correction falls (0: off)
 //! cruise_force_z_band = 0.0               # propellers' fast body-z share in cruise (× m g)
 //! cruise_force_z_band_time_constant_s = 0.0   # centre of that band (0: no band)
 //! ```
-//! The defaults of the last four leave those limits off; the eVTOL's file sets them
+//! The defaults of the last five leave those limits off; the eVTOL's file sets them
 //! (`fbw::velocity_level`'s header states the laws).
 use crate::aircraft_file::Aircraft;
 use crate::error::{Error, Result};
@@ -133,6 +134,10 @@ pub struct VelocityFile {
     /// \[deg\] (0: `pitch_correction_limit_deg`).
     #[serde(default)]
     pub pitch_brake_limit_deg: f64,
+    /// Angle of attack (estimated from the attitude and the flight path) above which the
+    /// pitch correction is pulled down \[deg\] (0: off).
+    #[serde(default)]
+    pub alpha_limit_deg: f64,
     /// Nose-down limit of the pitch correction \[deg\] (0: `pitch_correction_limit_deg`).
     #[serde(default)]
     pub pitch_correction_down_limit_deg: f64,
@@ -346,6 +351,7 @@ pub fn velocity_params(
         cruise_force_z_band: f.cruise_force_z_band,
         cruise_force_z_band_time_constant_s: f.cruise_force_z_band_time_constant_s,
         pitch_brake_limit_rad: f.pitch_brake_limit_deg * DEG,
+        alpha_limit_rad: f.alpha_limit_deg * DEG,
         pitch_correction_down_limit_rad: f.pitch_correction_down_limit_deg * DEG,
         schedule,
     })
