@@ -241,8 +241,8 @@ walk_fields! {
         airspeed_gains, climb_limits_mps, climb_accel_limit_mps2, climb_gains,
         inversion_filter_s, actuator_lag_s, pitch_gain_radps, pitch_brake_gain_radps,
         backward_force_ratio, pitch_washout_s, pitch_correction_limit_rad,
-        integrator_limit_mps2, pitch_correction_down_limit_rad, pitch_brake_limit_rad, alpha_limit_rad,
-        cruise_force_z_band, cruise_force_z_band_time_constant_s, schedule,
+        integrator_limit_mps2, pitch_correction_down_limit_rad, pitch_brake_limit_rad,
+        alpha_limit_rad, cruise_force_z_band, cruise_force_z_band_time_constant_s, schedule,
     }
     SchedulePoint { airspeed_mps, tilt_rad, pitch_rad, force_z_n, airframe_share, speed_revps }
 }

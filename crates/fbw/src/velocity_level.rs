@@ -273,7 +273,8 @@ pub struct VelocityLevelParams {
     pub backward_force_ratio: Real,
     /// Wash-out time constant τ_Θ of the pitch correction in hover \[s\].
     pub pitch_washout_s: Real,
-    /// Limit of the pitch correction `|ΔΘ|` \[rad\].
+    /// Nose-up limit of the pitch correction `ΔΘ` \[rad\] (and the least of its
+    /// nose-down and braking limits).
     pub pitch_correction_limit_rad: Real,
     /// Limit of the integrators' contribution to each acceleration \[m/s²\].
     pub integrator_limit_mps2: Real,
@@ -726,8 +727,8 @@ impl VelocityLevel {
         // Angle of attack from the attitude and the flight path (small angles, a
         // coordinated turn, still air): past the limit the correction comes down.
         if p.alpha_limit_rad > 0.0 && v_hat > p.pitot_min_airspeed_mps {
-            let (roll, pitch) = (self.attitude_rad[0], self.attitude_rad[1]);
-            let alpha = (pitch - self.vz_hat_mps / v_hat) / crate::math::cos(roll).max(0.5);
+            // `r[(1, 1)]` is cos Φ of the step's attitude.
+            let alpha = (self.attitude_rad[1] - self.vz_hat_mps / v_hat) / r[(1, 1)].max(0.5);
             let excess = alpha - p.alpha_limit_rad;
             if excess > 0.0 {
                 let cap = corr_before - dt * excess / ALPHA_PULL_DOWN_S;

@@ -1,8 +1,7 @@
 //! The velocity level (METHODS §3.5) against closed forms: the observers converge on
 //! exact measurements of a known motion, the schedule interpolates linearly, the
 //! incremental inversion asks for `m Δa` more force, the propellers' body-z band and the
-//! pitch correction's limits hold, and
-//! arbitrary inputs give finite outputs.
+//! pitch correction's limits hold, and arbitrary inputs give finite outputs.
 use fbw::effectiveness::MAX_ENGINES;
 use fbw::velocity_level::{
     SchedulePoint, TransitionSchedule, VelocityLevel, VelocityLevelInput, VelocityLevelParams,
@@ -47,7 +46,7 @@ fn params() -> VelocityLevelParams {
         pitch_washout_s: 3.0,
         pitch_correction_limit_rad: 0.14,
         integrator_limit_mps2: 2.0,
-        cruise_force_z_band: 1.0,
+        cruise_force_z_band: 0.0,
         cruise_force_z_band_time_constant_s: 0.0,
         pitch_brake_limit_rad: 0.0,
         alpha_limit_rad: 0.0,
@@ -227,10 +226,11 @@ fn limited_params() -> VelocityLevelParams {
 #[test]
 fn an_updraft_beyond_the_band_is_not_asked_of_the_propellers_at_once() {
     // Cruise at 26 m/s, wings and nose level (airframe share 1, schedule Z 0) with the
-    // propellers at the schedule's force; an updraft lifts the aircraft at 6 m/s²: the inversion asks for
-    // m × 6 ≈ 234 N of downward force, 0.61 of the weight. Without the band the request
-    // goes to the allocator; with it the request stays within 0.3 m g (the band's
-    // half-width at share 1) of its centre, the request low-passed at 2 s.
+    // propellers at the schedule's force; an updraft lifts the aircraft at 6 m/s²: the
+    // inversion asks for m × 6 ≈ 234 N of downward force (0.61 of the weight) and the
+    // altitude law for more. Without the band the request goes to the allocator; with it
+    // the request stays within 0.3 m g (the band's half-width at share 1) of its centre,
+    // the request low-passed at 2 s.
     let dt = 0.01;
     let pf = params();
     let pb = VelocityLevelParams {

@@ -30,7 +30,7 @@
 //! backward_force_ratio = 0.05        # X_req ≥ −0.05 |Z|: braking beyond goes to pitch
 //! force_weights = [0.1, 0.3]          # allocation weights of X, Z in this mode
 //! pitch_washout_s = 3.0
-//! pitch_correction_limit_deg = 4.0   # keeps α below the stall while braking
+//! pitch_correction_limit_deg = 4.0   # nose-up limit (and the least of the two below)
 //! integrator_limit_mps2 = 2.0
 //! pitch_correction_down_limit_deg = 0.0   # nose-down limit (0: pitch_correction_limit_deg)
 //! pitch_brake_limit_deg = 0.0             # nose-up limit while braking (0: the same)
@@ -117,7 +117,8 @@ pub struct VelocityFile {
     /// Pitch correction wash-out in hover \[s\].
     #[serde(default = "d_washout")]
     pub pitch_washout_s: f64,
-    /// Pitch correction limit \[deg\].
+    /// Nose-up limit of the pitch correction \[deg\] (and the least of its nose-down and
+    /// braking limits).
     #[serde(default = "d_pitch_limit")]
     pub pitch_correction_limit_deg: f64,
     /// Integrator limit \[m/s²\].
