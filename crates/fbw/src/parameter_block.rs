@@ -90,7 +90,7 @@ pub enum ParameterBlockError {
     },
     /// The cascade rejected the parameters.
     Rejected(FbwError),
-    /// The output buffer of [`write`] is too small.
+    /// The output buffer of [`write()`] is too small.
     BufferTooSmall {
         /// Bytes needed.
         needed: usize,

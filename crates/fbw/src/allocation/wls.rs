@@ -53,16 +53,22 @@
 //!    to the other). The iterates need not be feasible; the best feasible point met
 //!    (each iterate clamped into the bounds, by the cost) is kept; the clamped point's
 //!    weighted request residual is the iterate's, `−w`, plus the clamped moves.
-//! 2. When an iteration leaves no fewer actuators on the wrong side than the best one
-//!    before it, for more than [`BACKUP_SWEEPS`] iterations (block swaps can cycle on box
-//!    constraints), the **primal active-set method** of Härkegård's allocation
-//!    algorithms takes over from that best feasible point: the step toward the
-//!    subproblem's solution is shortened to the first bound it meets (that actuator is
-//!    then held), or, taken whole, the most negative multiplier's actuator is freed.
-//!    Every primal iterate is feasible and the cost never rises.
+//! 2. When an iteration that frees an actuator leaves no fewer actuators on the wrong
+//!    side than the best one before it, for more than [`BACKUP_SWEEPS`] such iterations
+//!    (block swaps can cycle on box constraints; iterations that only hold actuators
+//!    shrink the free set, which cannot go on), the **primal active-set method** of
+//!    Härkegård's allocation algorithms takes over from that best feasible point: the
+//!    step toward the subproblem's solution is shortened to the first bound it meets
+//!    (that actuator is then held), or, taken whole, the most negative multiplier's
+//!    actuator is freed. Every primal iterate is feasible and the cost never rises.
 //!
 //! Either way the solution is the unique optimum (it meets the optimality conditions),
 //! and stopping at the iteration cap gives a feasible command no worse than the start.
+//! Rounding can break the primal method's descent (single precision at the thrust limit,
+//! README "Flight computer"): it stops where a subproblem solution reached whole costs
+//! no less than the one before (the cost from the dual, `‖w‖² + γ ‖W_u (u − u_pref)‖²`),
+//! and the command is the lowest-cost, formed directly, of its end, its start and the
+//! step's start.
 //! On random 6 × 24 problems (`tests/allocation_wls.rs`) the scheme takes half the
 //! iterations of the primal method alone (7.1 against 13.9 on feasible requests, 14.8
 //! against 34.7 on infeasible ones, cold-started).
@@ -512,6 +518,9 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
         let mut fewest_wrong = N + 1;
         let mut backup = BACKUP_SWEEPS;
         let mut pivoting = true;
+        // The cost at the last subproblem solution the primal method reached whole.
+        let mut last_solution_cost = Real::INFINITY;
+        let mut primal_start = start;
         let mut iterations: u16 = 0;
         let mut status = AllocationStatus::IterationCap;
         while iterations < self.settings.max_iterations {
@@ -549,7 +558,7 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                     x[free[c]] = solution[c];
                 }
                 let mut flip = [0_i8; N]; // the new side + 2 (0: stays)
-                let (mut wrong, mut overflow) = (0_usize, false);
+                let (mut wrong, mut frees, mut overflow) = (0_usize, false, false);
                 for i in 0..N {
                     if !movable[i] {
                         continue;
@@ -575,6 +584,7 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                     };
                     flip[i] = s + 2;
                     wrong += 1;
+                    frees |= s == 0;
                 }
                 if overflow {
                     status = AllocationStatus::Degenerate;
@@ -629,12 +639,15 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                 if wrong < fewest_wrong {
                     fewest_wrong = wrong;
                     backup = BACKUP_SWEEPS;
+                } else if !frees {
+                    // Holding only: the free set shrinks, which cannot go on for ever.
                 } else if backup > 0 {
                     backup -= 1;
                 } else {
                     // Stalled: the primal method from the best feasible point.
                     pivoting = false;
                     (u, side) = best.map_or(start, |b| (b.1, b.2));
+                    primal_start = (u, side);
                     continue;
                 }
                 for i in 0..N {
@@ -687,6 +700,25 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                 let i = free[c];
                 u[i] = clamp(solution[c], lower[i], upper[i]);
             }
+            // In exact arithmetic every freeing lowers the cost of the next subproblem
+            // solution; where rounding (single precision) makes a multiplier's sign wrong
+            // it does not, and freeing on would cycle: the point is optimal to rounding.
+            // The cost from the dual: `‖w‖² + γ ‖W_u (u − u_pref)‖²`.
+            let mut cost = 0.0 as Real;
+            for j in 0..M {
+                cost += dual[j] * dual[j];
+            }
+            for i in 0..N {
+                if movable[i] {
+                    let d = u[i] - pref[i];
+                    cost += gamma * w_u[i] * w_u[i] * d * d;
+                }
+            }
+            if !(cost < last_solution_cost) {
+                status = AllocationStatus::Converged;
+                break;
+            }
+            last_solution_cost = cost;
             let mut most_negative = 0.0 as Real;
             let mut release: Option<usize> = None;
             let mut overflow = false;
@@ -719,6 +751,20 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
         if pivoting && status != AllocationStatus::Converged {
             // Stopped while pivoting: the best feasible point met (at worst the start).
             (u, side) = best.map_or(start, |b| (b.1, b.2));
+        } else if !pivoting {
+            // The primal method never raises the cost in exact arithmetic, and its start
+            // is no worse than the step's; where single precision does not resolve the
+            // subproblem's dual, the end can be worse than either (the costs of the
+            // pivoting's iterates come from the dual too). Measured directly, the lowest
+            // of the three is kept.
+            let mut lowest = objective(&u);
+            for candidate in [primal_start, start] {
+                let cost = objective(&candidate.0);
+                if cost < lowest {
+                    lowest = cost;
+                    (u, side) = candidate;
+                }
+            }
         }
         // Outputs.
         let mut command = SVector::<Real, N>::zeros();
