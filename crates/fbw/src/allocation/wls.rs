@@ -494,6 +494,21 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
             }
             cost
         };
+        // The cost of a point `x` whose weighted request residual (or its negative, the
+        // dual) is `residual`: `‖residual‖² + γ ‖W_u (x − u_pref)‖²`.
+        let cost_at = |residual: &[Real; M], x: &[Real; N]| {
+            let mut cost = 0.0 as Real;
+            for j in 0..M {
+                cost += residual[j] * residual[j];
+            }
+            for i in 0..N {
+                if movable[i] {
+                    let d = x[i] - pref[i];
+                    cost += gamma * w_u[i] * w_u[i] * d * d;
+                }
+            }
+            cost
+        };
         // The multiplier of actuator `i` held on a bound, and its tolerance, with the
         // free subproblem solved: the weighted request residual is then
         // `W_v (B u − v) = −w` (the dual), so the gradient is
@@ -617,16 +632,7 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                         projected_side[i] = flip[i] - 2;
                     }
                 }
-                let mut cost = 0.0 as Real;
-                for j in 0..M {
-                    cost += residual[j] * residual[j];
-                }
-                for i in 0..N {
-                    if movable[i] {
-                        let d = projected[i] - pref[i];
-                        cost += gamma * w_u[i] * w_u[i] * d * d;
-                    }
-                }
+                let cost = cost_at(&residual, &projected);
                 let incumbent = match best {
                     Some(b) => b.0,
                     None => objective(&start.0),
@@ -704,16 +710,7 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
             // solution; where rounding (single precision) makes a multiplier's sign wrong
             // it does not, and freeing on would cycle: the point is optimal to rounding.
             // The cost from the dual: `‖w‖² + γ ‖W_u (u − u_pref)‖²`.
-            let mut cost = 0.0 as Real;
-            for j in 0..M {
-                cost += dual[j] * dual[j];
-            }
-            for i in 0..N {
-                if movable[i] {
-                    let d = u[i] - pref[i];
-                    cost += gamma * w_u[i] * w_u[i] * d * d;
-                }
-            }
+            let cost = cost_at(&dual, &u);
             if !(cost < last_solution_cost) {
                 status = AllocationStatus::Converged;
                 break;
