@@ -535,7 +535,6 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
         let mut pivoting = true;
         // The cost at the last subproblem solution the primal method reached whole.
         let mut last_solution_cost = Real::INFINITY;
-        let mut primal_start = start;
         let mut iterations: u16 = 0;
         let mut status = AllocationStatus::IterationCap;
         while iterations < self.settings.max_iterations {
@@ -653,7 +652,6 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                     // Stalled: the primal method from the best feasible point.
                     pivoting = false;
                     (u, side) = best.map_or(start, |b| (b.1, b.2));
-                    primal_start = (u, side);
                     continue;
                 }
                 for i in 0..N {
@@ -753,7 +751,9 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
             // is no worse than the step's; where single precision does not resolve the
             // subproblem's dual, the end can be worse than either (the costs of the
             // pivoting's iterates come from the dual too). Measured directly, the lowest
-            // of the three is kept.
+            // of the three is kept (the primal start, the best pivoting point, is where
+            // `best` stopped changing).
+            let primal_start = best.map_or(start, |b| (b.1, b.2));
             let mut lowest = objective(&u);
             for candidate in [primal_start, start] {
                 let cost = objective(&candidate.0);
