@@ -6,6 +6,8 @@
 //! - [`semihosting`]: console, exit status, host files and the command line.
 //! - [`instructions`]: instruction counts under QEMU's `-icount shift=0` (SysTick).
 //! - [`stack`]: worst-case stack of a closure by stack painting.
+//! - [`mem`]: word-aligned copy and fill routines (`__aeabi_memcpy4` …) in place of
+//!   compiler-builtins' word-at-a-time ones, and their check.
 //!
 //! A panic prints `firmware: PANIC: <message>` and exits with status 101; an unexpected
 //! exception prints `firmware: FAULT ...` and exits with status 3.
@@ -27,6 +29,7 @@
 #![deny(unsafe_op_in_unsafe_fn)]
 
 pub mod instructions;
+pub mod mem;
 mod rt;
 pub mod semihosting;
 pub mod stack;

@@ -207,6 +207,20 @@ pub extern "C" fn firmware_main() -> ! {
         if probe_ok { "" } else { " (EXPECTED 1024 TO 2048)" }
     );
 
+    // The word-aligned copy and fill routines of the runtime (src/mem.rs).
+    match firmware::mem::check() {
+        Ok(()) => {
+            let _ = writeln!(
+                out,
+                "firmware-smoke: memory routines: copies and fills of 0 to 100 bytes match"
+            );
+        }
+        Err((routine, n)) => {
+            ok = false;
+            let _ = writeln!(out, "firmware-smoke: memory routines: {routine} of {n} bytes WRONG");
+        }
+    }
+
     ok &= files::check(&mut out);
 
     if ok {

@@ -157,16 +157,20 @@ impl VehicleModel {
     /// (module header). Non-finite operating values give non-finite columns, which the
     /// allocator excludes.
     pub fn evaluate(&self, op: &OperatingPoint, b: &mut Effectiveness) -> VirtualControls {
-        b.fill(0.0);
+        // Zero columns for the unused slots; every used one is written below.
+        let engines = self.engine_count.min(MAX_ENGINES);
+        let surfaces = self.surface_count.min(MAX_SURFACES);
+        for i in engines..MAX_ENGINES {
+            b.set_column(i, &VirtualControls::zeros());
+            b.set_column(TILT_OFFSET + i, &VirtualControls::zeros());
+        }
+        for j in surfaces..MAX_SURFACES {
+            b.set_column(SURFACE_OFFSET + j, &VirtualControls::zeros());
+        }
         let mut v = VirtualControls::zeros();
         let rho = self.density_kgpm3;
         let airspeed = op.airspeed_mps.max(0.0);
-        for (i, e) in self
-            .engines
-            .iter()
-            .enumerate()
-            .take(self.engine_count.min(MAX_ENGINES))
-        {
+        for (i, e) in self.engines.iter().enumerate().take(engines) {
             let n = op.actuators[i].max(0.0);
             let tilt = op.actuators[TILT_OFFSET + i];
             let sin_cos = crate::math::sincos(tilt);
@@ -214,12 +218,7 @@ impl VehicleModel {
         }
         let q = op.surface_dynamic_pressure_pa;
         let qs = q * self.reference_area_m2;
-        for (j, sf) in self
-            .surfaces
-            .iter()
-            .enumerate()
-            .take(self.surface_count.min(MAX_SURFACES))
-        {
+        for (j, sf) in self.surfaces.iter().enumerate().take(surfaces) {
             let c = &sf.moment_coefficients_per_rad;
             let column = VirtualControls::new(
                 qs * self.span_m * c[0],

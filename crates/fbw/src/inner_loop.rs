@@ -587,7 +587,8 @@ impl InnerLoop {
                 .allocate_about(&self.b, &increment, &u_lin, &self.limits, self.dt_s);
         self.limits.position = out.command;
         self.allocation_unconverged = out.status != AllocationStatus::Converged;
-        let achieved = v_lin + self.b * (out.command - u_lin);
+        // `B (u − u_lin)`, from the allocator (its columns that are not finite left out).
+        let achieved = v_lin + out.achieved;
         let mut saturated = [false; 3];
         for k in 0..3 {
             let miss = (request[k] - achieved[k]).abs();

@@ -128,7 +128,11 @@ fn sincos_f32(x: f32) -> (f32, f32) {
     if !(x.abs() <= SINCOS_F32_REDUCED_MAX) {
         return libm::sincosf(x);
     }
-    let k = libm::roundf(x * TWO_OVER_PI);
+    // The nearest integer by adding and taking away 1.5 · 2²³ (exact for |x 2/π| < 2²²;
+    // a tie goes to the even integer, where either is as good): libm's `roundf` took
+    // about 35 instructions more a call on the Cortex-M4F.
+    const ROUNDING: f32 = 12_582_912.0;
+    let k = (x * TWO_OVER_PI + ROUNDING) - ROUNDING;
     let r = ((x - k * PIO2_1) - k * PIO2_2) - k * PIO2_3;
     let z = r * r;
     let s = r + r * z * (S1 + z * (S2 + z * S3));

@@ -194,8 +194,11 @@ impl<const N: usize> ActuatorLimits<N> {
         let rate = self.rate_max_per_s[i];
         let step = rate * dt_s; // NaN for ∞ · 0: no window
         if pos.is_finite() && rate >= 0.0 && dt_s >= 0.0 && dt_s.is_finite() && step >= 0.0 {
-            let lo = (pos - step).max(pmin);
-            let hi = (pos + step).min(pmax);
+            // Neither side NaN here (`pos` finite, `step` ≥ 0, the limits not NaN): plain
+            // comparisons instead of NaN-tolerant `max`/`min`.
+            let (below, above) = (pos - step, pos + step);
+            let lo = if below > pmin { below } else { pmin };
+            let hi = if above < pmax { above } else { pmax };
             if lo <= hi {
                 return Some((lo, hi));
             }
@@ -369,6 +372,10 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
         let mut pref = [0.0 as Real; N];
         let mut roles = [ActuatorRole::Free; N];
         let mut movable = [false; N];
+        // The movable actuators' indices, in order (the loops of the iteration run over
+        // them rather than over all N).
+        let mut moving = [0_usize; N];
+        let mut nm = 0;
         let mut side = [0_i8; N];
         let mut column_ok = [true; N];
         for i in 0..N {
@@ -392,7 +399,7 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
             };
             lower[i] = lo;
             upper[i] = hi;
-            let held = clamp(hold, lo, hi);
+            let held = within(hold, lo, hi);
             if !column_ok[i] {
                 u[i] = held;
                 roles[i] = ActuatorRole::Excluded;
@@ -419,6 +426,8 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                 continue;
             }
             movable[i] = true;
+            moving[nm] = i;
+            nm += 1;
             match self.last_side[i] {
                 -1 if lo.is_finite() => {
                     u[i] = lo;
@@ -434,7 +443,7 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                     } else {
                         held
                     };
-                    u[i] = clamp(start, lo, hi);
+                    u[i] = within(start, lo, hi);
                 }
             }
         }
@@ -459,8 +468,8 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
         }
 
         // Block principal pivoting, then the primal active-set method (module header).
-        let columns = ScaledColumns::new(b, &w_v, w_u, self.sqrt_gamma, &movable);
-        let mut factors = PrefixFactors::<M, N>::new();
+        let columns = &ScaledColumns::new(b, &w_v, w_u, gamma, self.sqrt_gamma, &movable);
+        let factors = &mut PrefixFactors::<M, N>::new();
         let mut residual_at_preferred = [0.0 as Real; M];
         for j in 0..M {
             residual_at_preferred[j] = w_v[j] * target[j];
@@ -474,20 +483,19 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
         }
         // The cost of a feasible point (the start's; the clamped iterates' come from the
         // dual below), column by column over the movable actuators.
+        let moving = &moving[..nm.min(N)];
         let objective = |x: &[Real; N]| {
             let mut residual = [0.0 as Real; M];
             for j in 0..M {
                 residual[j] = -w_v[j] * target[j];
             }
             let mut cost = 0.0 as Real;
-            for i in 0..N {
-                if movable[i] {
-                    for j in 0..M {
-                        residual[j] += columns.weighted[i][j] * x[i];
-                    }
-                    let d = x[i] - pref[i];
-                    cost += gamma * w_u[i] * w_u[i] * d * d;
+            for &i in moving {
+                for j in 0..M {
+                    residual[j] += columns.weighted[i][j] * x[i];
                 }
+                let d = x[i] - pref[i];
+                cost += columns.penalty[i] * d * d;
             }
             for j in 0..M {
                 cost += residual[j] * residual[j];
@@ -501,11 +509,9 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
             for j in 0..M {
                 cost += residual[j] * residual[j];
             }
-            for i in 0..N {
-                if movable[i] {
-                    let d = x[i] - pref[i];
-                    cost += gamma * w_u[i] * w_u[i] * d * d;
-                }
+            for &i in moving {
+                let d = x[i] - pref[i];
+                cost += columns.penalty[i] * d * d;
             }
             cost
         };
@@ -515,7 +521,7 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
         // `g_i = −Σ_j w_v,j b_ji w_j + γ w_u,i² (u_i − u_pref,i)`, without the
         // cancellation of forming `B u − v`.
         let multiplier = |i: usize, u_i: Real, s: i8, dual: &[Real; M]| {
-            let wu2 = gamma * w_u[i] * w_u[i];
+            let wu2 = columns.penalty[i];
             let mut g = wu2 * (u_i - pref[i]);
             let mut scale = wu2 * (u_i.abs() + pref[i].abs());
             for j in 0..M {
@@ -537,17 +543,14 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
         let mut last_solution_cost = Real::INFINITY;
         let mut iterations: u16 = 0;
         let mut status = AllocationStatus::IterationCap;
+        let mut free = [0_usize; N];
         while iterations < self.settings.max_iterations {
             iterations += 1;
-            let mut free = [0_usize; N];
             let mut nf = 0;
             // e = W_v (target − B_X u_X) − W_v B_F p_F: the residual at the preferred
             // position less the held actuators' moves from it.
             let mut e = residual_at_preferred;
-            for i in 0..N {
-                if !movable[i] {
-                    continue;
-                }
+            for &i in moving {
                 if side[i] == 0 {
                     free[nf] = i;
                     nf += 1;
@@ -558,35 +561,52 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                     }
                 }
             }
-            let Some((solution, dual)) =
-                Self::solve_free(&columns, &mut factors, &free, nf, &e, &pref)
+            let Some((solution, dual)) = Self::solve_free(columns, factors, &free, nf, &e, &pref)
             else {
                 status = AllocationStatus::Degenerate;
                 break;
             };
             if pivoting {
+                // The iterate: the held actuators at their bounds, the free ones at the
+                // subproblem's solution (in place: a free actuator's last value is not
+                // used again while pivoting).
+                for c in 0..nf {
+                    u[free[c]] = solution[c];
+                }
                 // Every actuator on the wrong side of its complementarity condition: a
                 // free one beyond a bound, a held one whose multiplier pulls it inside.
-                let mut x = u;
-                for c in 0..nf {
-                    x[free[c]] = solution[c];
-                }
+                // Along the way, the feasible point nearest this iterate (the free
+                // actuators beyond a bound put on it), which is kept if the best so far:
+                // its weighted request residual is the iterate's, `−w` (the dual), plus
+                // those actuators' moves, without a sum over all columns of `B`.
                 let mut flip = [0_i8; N]; // the new side + 2 (0: stays)
                 let (mut wrong, mut frees, mut overflow) = (0_usize, false, false);
-                for i in 0..N {
-                    if !movable[i] {
-                        continue;
-                    }
+                let mut residual = [0.0 as Real; M];
+                for j in 0..M {
+                    residual[j] = -dual[j];
+                }
+                for &i in moving {
                     let s = if side[i] == 0 {
-                        if x[i] > upper[i] {
-                            1
-                        } else if x[i] < lower[i] {
-                            -1
+                        let bound = if u[i] > upper[i] {
+                            upper[i]
+                        } else if u[i] < lower[i] {
+                            lower[i]
                         } else {
                             continue;
+                        };
+                        let moved = bound - u[i];
+                        if moved != 0.0 {
+                            for j in 0..M {
+                                residual[j] += columns.weighted[i][j] * moved;
+                            }
+                        }
+                        if bound == upper[i] {
+                            1
+                        } else {
+                            -1
                         }
                     } else {
-                        let (lambda, tolerance) = multiplier(i, x[i], side[i], &dual);
+                        let (lambda, tolerance) = multiplier(i, u[i], side[i], &dual);
                         if !(lambda.is_finite() && tolerance.is_finite()) {
                             overflow = true;
                             break;
@@ -605,39 +625,38 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                     break;
                 }
                 if wrong == 0 {
-                    u = x;
                     status = AllocationStatus::Converged;
                     break;
                 }
-                // The feasible point nearest this iterate, kept if the best so far. Its
-                // weighted request residual is the iterate's, `−w` (the dual), plus the
-                // clamped actuators' moves: no sum over all columns of `B`.
-                let mut projected = x;
-                let mut projected_side = side;
-                let mut residual = [0.0 as Real; M];
+                // A free actuator beyond a bound (flip 1 or 3) is projected onto it.
+                let projected = |i: usize| match flip[i] {
+                    3 => upper[i],
+                    1 => lower[i],
+                    _ => u[i],
+                };
+                let mut cost = 0.0 as Real;
                 for j in 0..M {
-                    residual[j] = -dual[j];
+                    cost += residual[j] * residual[j];
                 }
-                for c in 0..nf {
-                    let i = free[c];
-                    projected[i] = clamp(x[i], lower[i], upper[i]);
-                    let moved = projected[i] - x[i];
-                    if moved != 0.0 {
-                        for j in 0..M {
-                            residual[j] += columns.weighted[i][j] * moved;
-                        }
-                    }
-                    if flip[i] != 0 {
-                        projected_side[i] = flip[i] - 2;
-                    }
+                for &i in moving {
+                    let d = projected(i) - pref[i];
+                    cost += columns.penalty[i] * d * d;
                 }
-                let cost = cost_at(&residual, &projected);
                 let incumbent = match best {
                     Some(b) => b.0,
                     None => objective(&start.0),
                 };
                 if !(incumbent <= cost) {
-                    best = Some((cost, projected, projected_side));
+                    let mut point = u;
+                    let mut point_side = side;
+                    for c in 0..nf {
+                        let i = free[c];
+                        if flip[i] != 0 {
+                            point[i] = projected(i);
+                            point_side[i] = flip[i] - 2;
+                        }
+                    }
+                    best = Some((cost, point, point_side));
                 } else if best.is_none() {
                     best = Some((incumbent, start.0, start.1));
                 }
@@ -654,7 +673,7 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                     (u, side) = best.map_or(start, |b| (b.1, b.2));
                     continue;
                 }
-                for i in 0..N {
+                for &i in moving {
                     if flip[i] != 0 {
                         side[i] = flip[i] - 2;
                         u[i] = match side[i] {
@@ -694,7 +713,7 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
             if let Some((k, s)) = blocking {
                 for c in 0..nf {
                     let i = free[c];
-                    u[i] = clamp(u[i] + alpha * (solution[c] - u[i]), lower[i], upper[i]);
+                    u[i] = within(u[i] + alpha * (solution[c] - u[i]), lower[i], upper[i]);
                 }
                 u[k] = if s > 0 { upper[k] } else { lower[k] };
                 side[k] = s;
@@ -702,7 +721,7 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
             }
             for c in 0..nf {
                 let i = free[c];
-                u[i] = clamp(solution[c], lower[i], upper[i]);
+                u[i] = within(solution[c], lower[i], upper[i]);
             }
             // In exact arithmetic every freeing lowers the cost of the next subproblem
             // solution; where rounding (single precision) makes a multiplier's sign wrong
@@ -717,8 +736,8 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
             let mut most_negative = 0.0 as Real;
             let mut release: Option<usize> = None;
             let mut overflow = false;
-            for i in 0..N {
-                if !(movable[i] && side[i] != 0) {
+            for &i in moving {
+                if side[i] == 0 {
                     continue;
                 }
                 let (lambda, tolerance) = multiplier(i, u[i], side[i], &dual);
@@ -771,14 +790,14 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
             let c = match side[i] {
                 -1 if movable[i] => lower[i],
                 1 if movable[i] => upper[i],
-                _ if movable[i] => clamp(o[i] + u[i], lower[i], upper[i]),
-                _ => clamp(u_start[i], lower[i], upper[i]),
+                _ if movable[i] => within(o[i] + u[i], lower[i], upper[i]),
+                _ => within(u_start[i], lower[i], upper[i]),
             };
             command[i] = if c.is_finite() {
                 c
             } else {
                 status = AllocationStatus::Degenerate;
-                clamp(0.0, lower[i], upper[i])
+                within(0.0, lower[i], upper[i])
             };
             if movable[i] {
                 roles[i] = match side[i] {
@@ -868,14 +887,22 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
         let mut x = [0.0 as Real; N];
         for c in 0..nf {
             let i = free[c];
-            let row = columns.scaled(i);
+            let row = &columns.scaled[i];
             let mut y = 0.0 as Real;
             for j in 0..M {
                 y += row[j] * w[j];
             }
             x[c] = pref[i] + columns.d_inv[i] * y;
         }
-        if x[..nf].iter().all(|v| v.is_finite()) && w.iter().all(|v| v.is_finite()) {
+        // Every entry finite: `v · 0` is 0 for finite `v`, NaN otherwise.
+        let mut zero = 0.0 as Real;
+        for v in &x[..nf] {
+            zero += v * 0.0;
+        }
+        for v in &w {
+            zero += v * 0.0;
+        }
+        if zero == 0.0 {
             Some((x, w))
         } else {
             None
@@ -883,41 +910,49 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
     }
 }
 
-/// The movable actuators' columns of the subproblem, formed once per step: `W_v b_i` and
-/// `d_i⁻¹ = 1 / (√γ w_u,i)` (0 for the others).
+/// The movable actuators' columns of the subproblem, formed once per step: `W_v b_i`,
+/// `d_i⁻¹ = 1 / (√γ w_u,i)`, the rows `W_v b_i d_i⁻¹` of `Ãᵀ` (0 for the others) and the
+/// secondary objective's weights `γ w_u,i²`.
 struct ScaledColumns<const M: usize, const N: usize> {
     weighted: [[Real; M]; N],
     d_inv: [Real; N],
+    scaled: [[Real; M]; N],
+    penalty: [Real; N],
 }
 
 impl<const M: usize, const N: usize> ScaledColumns<M, N> {
+    /// Each entry written once (0 for the actuators that do not move; a zeroed array
+    /// filled in afterwards cost 1 000 more instructions a step on the Cortex-M4F).
     fn new(
         b: &SMatrix<Real, M, N>,
         w_v: &[Real; M],
         w_u: &SVector<Real, N>,
+        gamma: Real,
         sqrt_gamma: Real,
         movable: &[bool; N],
     ) -> Self {
-        let mut columns = Self {
-            weighted: [[0.0; M]; N],
-            d_inv: [0.0; N],
-        };
-        for i in 0..N {
+        let d_inv: [Real; N] = core::array::from_fn(|i| {
             if movable[i] {
-                columns.d_inv[i] = 1.0 / (sqrt_gamma * w_u[i]);
-                for j in 0..M {
-                    columns.weighted[i][j] = w_v[j] * b[(j, i)];
-                }
+                1.0 / (sqrt_gamma * w_u[i])
+            } else {
+                0.0
             }
+        });
+        let weighted: [[Real; M]; N] = core::array::from_fn(|i| {
+            if movable[i] {
+                core::array::from_fn(|j| w_v[j] * b[(j, i)])
+            } else {
+                [0.0; M]
+            }
+        });
+        let scaled = core::array::from_fn(|i| core::array::from_fn(|j| weighted[i][j] * d_inv[i]));
+        let penalty = core::array::from_fn(|i| gamma * w_u[i] * w_u[i]);
+        Self {
+            weighted,
+            d_inv,
+            scaled,
+            penalty,
         }
-        columns
-    }
-
-    /// Row `i` of `Ãᵀ`: `W_v b_i d_i⁻¹`.
-    #[inline(always)]
-    fn scaled(&self, i: usize) -> [Real; M] {
-        let d_inv = self.d_inv[i];
-        core::array::from_fn(|j| self.weighted[i][j] * d_inv)
     }
 }
 
@@ -972,7 +1007,7 @@ impl<const M: usize, const N: usize> PrefixFactors<M, N> {
             }
         };
         for (c, &i) in free.iter().enumerate().skip(start) {
-            let mut row = columns.scaled(i);
+            let mut row = columns.scaled[i];
             rotate_row_into(&mut r, &mut row);
             if let Some(name) = self.rows.get_mut(c) {
                 *name = i;
@@ -985,6 +1020,23 @@ impl<const M: usize, const N: usize> PrefixFactors<M, N> {
         }
         self.count = free.len();
         r
+    }
+}
+
+/// `x` limited to `[lo, hi]` for bounds known ordered and not NaN (the step bounds of
+/// [`ActuatorLimits::step_bounds`] and their increments): two comparisons instead of
+/// [`clamp`]'s NaN-tolerant `max`/`min` (about 22 instructions on the Cortex-M4F, whose
+/// FPU has no `vmaxnm`). A NaN `x` gives `lo`, as [`clamp`] does.
+#[inline(always)]
+fn within(x: Real, lo: Real, hi: Real) -> Real {
+    if x >= lo {
+        if x <= hi {
+            x
+        } else {
+            hi
+        }
+    } else {
+        lo
     }
 }
 
