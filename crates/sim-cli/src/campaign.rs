@@ -27,13 +27,14 @@
 //!
 //! [`run_campaign`] flies the runs on all cores (rayon); [`run_one`] flies one, and is what
 //! the Python layer fans out over a Dask cluster: the records are the same wherever a run
-//! is flown.
+//! is flown. [`Campaign::replay`] flies one run again with a log, figure and summary
+//! (`tiltsim campaign … --replay K`), to look at a run the table flags.
 use crate::aircraft_file::{Aircraft, AircraftFile};
 use crate::controller::Controller;
 use crate::error::{Error, Result};
-use crate::run_cli::controller_for;
+use crate::run_cli::{controller_for, fly_with};
 use crate::scenario_file::{FailureFile, Scenario, TurbulenceFile};
-use crate::sil_run::{run, RunOptions};
+use crate::sil_run::{run, RunOptions, RunOutcome};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
@@ -374,6 +375,29 @@ impl Campaign {
         let s = self.scenario_for(&sample)?;
         let mut controller = self.controller()?;
         let o = run(&s, controller.as_mut(), &RunOptions::default())?;
+        Ok(Self::record(sample, &o))
+    }
+
+    /// Flies run `k` again with the outputs of `tiltsim run` in `dir` (the log if `log`,
+    /// the figure if `plot`, the summary): the same draw, plant and controller as
+    /// [`Self::run_one`], so the same record, which is returned with the outcome.
+    pub fn replay(
+        &self,
+        k: u64,
+        dir: &Path,
+        log: bool,
+        plot: bool,
+        progress: Option<&(dyn Fn(f64) + Sync)>,
+    ) -> Result<(CampaignRecord, RunOutcome)> {
+        let sample = self.sample(k);
+        let s = self.scenario_for(&sample)?;
+        let mut controller = self.controller()?;
+        let o = fly_with(&s, controller.as_mut(), Some(dir), log, plot, progress)?;
+        Ok((Self::record(sample, &o), o))
+    }
+
+    /// The record of a run flown with the draw `sample`.
+    fn record(sample: RunSample, o: &RunOutcome) -> CampaignRecord {
         let traj = &o.trajectory;
         let col = |name: &str| traj.column(name).unwrap_or(&[]);
         let alt = col("altitude_m");
@@ -400,7 +424,7 @@ impl Campaign {
                 .iter()
                 .any(|n| col(n).iter().any(|v| !v.is_finite()));
         let diverged = o.divergence.is_some();
-        Ok(CampaignRecord {
+        CampaignRecord {
             sample,
             diverged,
             non_finite,
@@ -416,8 +440,12 @@ impl Campaign {
             margins: o.criteria.iter().map(|c| c.margin).collect(),
             worst_altitude_deviation_m,
             simulated_s: o.simulated_s,
-            divergence: o.divergence.map(|d| d.to_string()).unwrap_or_default(),
-        })
+            divergence: o
+                .divergence
+                .as_ref()
+                .map(|d| d.to_string())
+                .unwrap_or_default(),
+        }
     }
 
     /// Flies runs `0 … runs − 1` on all cores; `progress` is called with the number of

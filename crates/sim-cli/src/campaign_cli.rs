@@ -3,10 +3,18 @@
 //! `<out>/<stem>/campaign.csv` (one row per run) and `campaign.json` (settings, summary,
 //! records), and printing the summary. Exit status: 0 when every run passed, 1 when a run
 //! crashed, went non-finite or failed a criterion, 2 for bad input.
+//!
+//! `--replay K` flies only run `K` (the table's `run` column) again, with the same draw,
+//! and writes what `tiltsim run` writes (MCAP log, figure, summary) to
+//! `<out>/<stem>/run_K/`; it prints the draw and the outcome, and exits 0 when the run
+//! passed, 1 when it did not.
 use crate::campaign::CampaignSettings;
-use crate::campaign::{campaign_csv, campaign_json, format_summary, summarize, Campaign};
+use crate::campaign::{
+    campaign_csv, campaign_json, format_summary, summarize, Campaign, PARAMETERS,
+};
 use crate::error::Result;
 use crate::output::write_atomic;
+use crate::run_report::format_outcome;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::path::PathBuf;
@@ -46,6 +54,16 @@ pub struct CampaignArgs {
     /// Output directory; the tables go to `<out>/<stem>/`.
     #[arg(long, default_value = "out/campaigns")]
     pub out: PathBuf,
+    /// Fly only run K again (0-based, the table's `run` column) with a log, figure and
+    /// summary in `<out>/<stem>/run_K/`.
+    #[arg(long, value_name = "K")]
+    pub replay: Option<u64>,
+    /// No MCAP log (with --replay).
+    #[arg(long)]
+    pub no_log: bool,
+    /// No figure (with --replay).
+    #[arg(long)]
+    pub no_plot: bool,
     /// Print only the summary.
     #[arg(short, long)]
     pub quiet: bool,
@@ -72,6 +90,9 @@ impl CampaignArgs {
 /// Runs `tiltsim campaign`; `Ok(true)` when every run passed.
 pub fn campaign_command(args: CampaignArgs) -> Result<bool> {
     let campaign = Campaign::load(&args.scenario, args.settings())?;
+    if let Some(k) = args.replay {
+        return replay_command(&campaign, k, &args);
+    }
     let n = campaign.settings.runs;
     let pb = if args.quiet {
         ProgressBar::hidden()
@@ -109,4 +130,54 @@ pub fn campaign_command(args: CampaignArgs) -> Result<bool> {
         dir.display()
     );
     Ok(records.iter().all(|r| r.passed()))
+}
+
+/// `--replay K`: run `k` flown again with its outputs; `Ok(true)` when it passed.
+fn replay_command(campaign: &Campaign, k: u64, args: &CampaignArgs) -> Result<bool> {
+    let dir = args
+        .out
+        .join(campaign.nominal.stem())
+        .join(format!("run_{k}"));
+    let pb = if args.quiet {
+        ProgressBar::hidden()
+    } else {
+        let pb = ProgressBar::with_draw_target(Some(1000), ProgressDrawTarget::stderr());
+        pb.set_style(
+            ProgressStyle::with_template("{msg} [{bar:40}] {percent:>3}% {elapsed}")
+                .unwrap_or_else(|_| ProgressStyle::default_bar())
+                .progress_chars("=> "),
+        );
+        pb.set_message(format!("{} run {k}", campaign.nominal.file.name));
+        pb
+    };
+    let tick = |f: f64| pb.set_position((f * 1000.0) as u64);
+    let (record, outcome) = campaign.replay(k, &dir, !args.no_log, !args.no_plot, Some(&tick))?;
+    pb.finish_and_clear();
+    let s = &record.sample;
+    println!(
+        "{} run {k} of campaign seed {}: sensor seed {}, wind seed {}",
+        campaign.nominal.file.name, campaign.settings.seed, s.sensor_seed, s.wind_seed
+    );
+    for (name, f) in PARAMETERS.iter().zip(s.factors) {
+        println!("  {name:<32} × {f:.4}");
+    }
+    match s.failed_rotor {
+        Some(r) => println!("  rotor {r} out at {:.2} s (drawn)", s.failure_time_s),
+        None => println!("  no rotor failure drawn"),
+    }
+    if !args.quiet {
+        print!("{}", format_outcome(&outcome));
+    }
+    println!(
+        "  {}; outputs in {}",
+        if record.passed() {
+            "passed"
+        } else if record.crashed {
+            "CRASHED"
+        } else {
+            "FAILED"
+        },
+        dir.display()
+    );
+    Ok(record.passed())
 }

@@ -108,8 +108,20 @@ pub fn fly(
     plot: bool,
     progress: Option<&(dyn Fn(f64) + Sync)>,
 ) -> Result<RunOutcome> {
-    let stem = s.stem();
     let mut controller = controller_for(s)?;
+    fly_with(s, controller.as_mut(), dir, log, plot, progress)
+}
+
+/// [`fly`] with a given controller (a campaign's, built from the nominal aircraft).
+pub fn fly_with(
+    s: &Scenario,
+    controller: &mut dyn Controller,
+    dir: Option<&Path>,
+    log: bool,
+    plot: bool,
+    progress: Option<&(dyn Fn(f64) + Sync)>,
+) -> Result<RunOutcome> {
+    let stem = s.stem();
     let log_path = match (dir, log) {
         (Some(d), true) => {
             std::fs::create_dir_all(d).map_err(|e| Error::io(d, e))?;
@@ -126,7 +138,7 @@ pub fn fly(
         "command_line".into(),
         std::env::args().collect::<Vec<_>>().join(" "),
     );
-    let o = run(s, controller.as_mut(), &opts)?;
+    let o = run(s, controller, &opts)?;
     if let Some(d) = dir {
         write_outputs(d, &stem, s, &o, plot)?;
     }

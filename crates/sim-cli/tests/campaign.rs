@@ -2,8 +2,9 @@
 //! the campaign seed and its index alone (the same on one thread or two, alone or among
 //! others, with fewer or more runs), the draw is applied as stated (the built aircraft's
 //! mass and inertia are the file's times the factors; the failure is a `rotor_out` of the
-//! drawn rotor at the drawn time), the CSV table reads back to the records, and the
-//! command writes its tables and refuses bad settings with exit status 2 naming the key.
+//! drawn rotor at the drawn time), the CSV table reads back to the records, a run flown
+//! again with its outputs (`--replay K`) is the run of the table, and the command writes
+//! its tables and refuses bad settings with exit status 2 naming the key.
 use sim_cli::campaign::{campaign_csv, csv_columns, Campaign, CampaignSettings, PARAMETERS};
 use sim_cli::scenario_file::FailureAction;
 use std::path::{Path, PathBuf};
@@ -135,6 +136,75 @@ fn the_csv_table_reads_back_to_the_records() {
         );
         assert_eq!(col("crashed"), r.crashed.to_string());
     }
+}
+
+#[test]
+fn a_replayed_run_is_the_run_of_the_table_and_writes_the_outputs_of_a_run() {
+    let c = Campaign::load(&scenario(), settings(6)).unwrap();
+    // A run that draws a rotor failure, and one that does not.
+    let failing = (0..6)
+        .find(|&k| c.sample(k).failed_rotor.is_some())
+        .unwrap();
+    let intact = (0..6)
+        .find(|&k| c.sample(k).failed_rotor.is_none())
+        .unwrap();
+    let out = std::env::temp_dir().join(format!("tiltsim-replay-{}", std::process::id()));
+    for k in [failing, intact] {
+        let dir = out.join(format!("run_{k}"));
+        let (record, outcome) = c.replay(k, &dir, true, false, None).unwrap();
+        assert_eq!(
+            format!("{record:?}"),
+            format!("{:?}", c.run_one(k).unwrap())
+        );
+        assert_eq!(
+            outcome
+                .criteria
+                .iter()
+                .map(|x| x.margin)
+                .collect::<Vec<_>>(),
+            record.margins
+        );
+        for ext in ["mcap", "json", "csv"] {
+            let f = dir.join(format!("evtol_fbw_rotor_failure.{ext}"));
+            assert!(f.is_file(), "{} missing", f.display());
+        }
+    }
+    let _ = std::fs::remove_dir_all(&out);
+
+    // The command: the draw and the outcome printed, the outputs in <out>/<stem>/run_K/.
+    let bin = env!("CARGO_BIN_EXE_tiltsim");
+    let o = Command::new(bin)
+        .args(["campaign", scenario().to_str().unwrap(), "--runs", "6"])
+        .args(["--seed", "42", "--duration", "2.5", "--turbulence", "light"])
+        .args(["--rotor-failure-fraction", "0.5", "--no-plot", "--replay"])
+        .arg(failing.to_string())
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let expected = c.run_one(failing).unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(if expected.passed() { 0 } else { 1 }),
+        "{stdout}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let rotor = expected.sample.failed_rotor.unwrap();
+    assert!(
+        stdout.contains(&format!("run {failing} of campaign seed 42")),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains(&format!("rotor {rotor} out at")),
+        "{stdout}"
+    );
+    let dir = out
+        .join("evtol_fbw_rotor_failure")
+        .join(format!("run_{failing}"));
+    assert!(dir.join("evtol_fbw_rotor_failure.mcap").is_file());
+    assert!(!dir.join("evtol_fbw_rotor_failure.png").exists());
+    let _ = std::fs::remove_dir_all(&out);
 }
 
 #[test]
