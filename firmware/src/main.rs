@@ -217,7 +217,10 @@ pub extern "C" fn firmware_main() -> ! {
         }
         Err((routine, n)) => {
             ok = false;
-            let _ = writeln!(out, "firmware-smoke: memory routines: {routine} of {n} bytes WRONG");
+            let _ = writeln!(
+                out,
+                "firmware-smoke: memory routines: {routine} of {n} bytes WRONG"
+            );
         }
     }
 

@@ -24,6 +24,7 @@ pub mod hover;
 pub mod integrator;
 pub mod landing_gear;
 pub mod linearize;
+pub mod model_block;
 pub mod motor;
 pub mod propeller;
 pub mod quaternion;

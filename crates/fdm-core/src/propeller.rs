@@ -274,6 +274,15 @@ pub struct CoefficientTable {
 }
 
 impl CoefficientTable {
+    /// The table's points, in order (what [`Self::new`] was given).
+    pub fn points(&self) -> impl Iterator<Item = CoefficientPoint> + '_ {
+        (0..self.len.min(TABLE_CAPACITY)).map(|k| CoefficientPoint {
+            advance_ratio: self.j[k],
+            c_t: self.c_t[k],
+            c_p: self.c_p[k],
+        })
+    }
+
     /// A table from 1 to [`TABLE_CAPACITY`] points with finite values and strictly
     /// increasing advance ratios.
     pub fn new(points: &[CoefficientPoint]) -> Result<Self, PropellerError> {
