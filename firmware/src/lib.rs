@@ -6,6 +6,8 @@
 //! - [`semihosting`]: console, exit status, host files and the command line.
 //! - [`instructions`]: instruction counts under QEMU's `-icount shift=0` (SysTick).
 //! - [`stack`]: worst-case stack of a closure by stack painting.
+//! - [`program`]: failing with a message and a status, `key=PATH` arguments, filling a
+//!   buffer from a file.
 //! - [`mem`]: word-aligned copy and fill routines (`__aeabi_memcpy4` …) in place of
 //!   compiler-builtins' word-at-a-time ones, and their check.
 //!
@@ -30,6 +32,7 @@
 
 pub mod instructions;
 pub mod mem;
+pub mod program;
 mod rt;
 pub mod semihosting;
 pub mod stack;

@@ -26,10 +26,12 @@ use core::ffi::CStr;
 use core::fmt::Write;
 use fdm_core::model_block::{self, POINT_BYTES};
 use fdm_core::tiltrotor::{Faults, STATE_LEN};
-use firmware::instructions::InstructionCounter;
+use firmware::program;
 use firmware::semihosting::{self, File, LineWriter, Mode};
 use firmware::stack;
 
+/// The program's name, the prefix of its lines.
+const NAME: &str = "firmware-model";
 /// Largest model block read [bytes].
 const BLOCK_CAPACITY: usize = 16384;
 /// Most points evaluated (their instruction counts are kept for the median).
@@ -41,20 +43,7 @@ static mut BLOCK: [u8; BLOCK_CAPACITY] = [0; BLOCK_CAPACITY];
 static mut INSTRUCTIONS: [u32; MAX_POINTS] = [0; MAX_POINTS];
 
 fn fail(out: &mut LineWriter, status: u32, what: core::fmt::Arguments<'_>) -> ! {
-    let _ = writeln!(out, "firmware-model: FAILED: {what}");
-    out.flush();
-    semihosting::exit(status)
-}
-
-fn arg<'a>(out: &mut LineWriter, words: semihosting::Words<'a>, key: &str) -> &'a CStr {
-    match semihosting::argument(words, key) {
-        Some(v) => v,
-        None => fail(
-            out,
-            10,
-            format_args!("no {key}=PATH on the command line (QEMU -append)"),
-        ),
-    }
+    program::fail(out, NAME, status, what)
 }
 
 fn open(out: &mut LineWriter, path: &CStr, mode: Mode) -> File {
@@ -65,24 +54,17 @@ fn open(out: &mut LineWriter, path: &CStr, mode: Mode) -> File {
 }
 
 /// Fills `buf` from `file`; `false` at the end of the file before any byte.
-fn read_exact(out: &mut LineWriter, file: &mut File, buf: &mut [u8], what: &str) -> bool {
-    let mut done = 0;
-    while done < buf.len() {
-        match file.read(&mut buf[done..]) {
-            Ok(0) if done == 0 => return false,
-            Ok(0) => fail(
-                out,
-                10,
-                format_args!(
-                    "{what} ends inside a record ({done} of {} bytes)",
-                    buf.len()
-                ),
-            ),
-            Ok(n) => done += n,
-            Err(e) => fail(out, 11, format_args!("reading {what}: {e:?}")),
-        }
+fn read_record(out: &mut LineWriter, file: &mut File, buf: &mut [u8], what: &str) -> bool {
+    match program::fill(file, buf) {
+        Ok(0) => false,
+        Ok(n) if n == buf.len() => true,
+        Ok(n) => fail(
+            out,
+            10,
+            format_args!("{what} ends inside a record ({n} of {} bytes)", buf.len()),
+        ),
+        Err(e) => fail(out, 11, format_args!("reading {what}: {e:?}")),
     }
-    true
 }
 
 /// Entry point, called by the reset handler of the `firmware` library.
@@ -90,14 +72,11 @@ fn read_exact(out: &mut LineWriter, file: &mut File, buf: &mut [u8], what: &str)
 pub extern "C" fn firmware_main() -> ! {
     let mut out = LineWriter::new();
     let mut line = [0u8; 512];
-    let words = match semihosting::command_line_words(&mut line) {
-        Ok(w) => w,
-        Err(e) => fail(&mut out, 10, format_args!("command line: {e:?}")),
-    };
-    let model_path = arg(&mut out, words.clone(), "model");
-    let points_path = arg(&mut out, words.clone(), "points");
-    let rates_path = arg(&mut out, words.clone(), "rates");
-    let out_path = arg(&mut out, words, "out");
+    let words = program::command_line(&mut out, NAME, &mut line);
+    let model_path = program::path_argument(&mut out, NAME, words.clone(), "model");
+    let points_path = program::path_argument(&mut out, NAME, words.clone(), "points");
+    let rates_path = program::path_argument(&mut out, NAME, words.clone(), "rates");
+    let out_path = program::path_argument(&mut out, NAME, words, "out");
 
     // SAFETY: the only references to BLOCK and INSTRUCTIONS, taken once here.
     let (block, instructions) = unsafe {
@@ -125,14 +104,7 @@ pub extern "C" fn firmware_main() -> ! {
         model.rotors_used(),
         model.surface_count()
     );
-    let counter = match InstructionCounter::calibrate() {
-        Ok(c) => c,
-        Err(e) => fail(
-            &mut out,
-            12,
-            format_args!("instruction counter: {e:?} (QEMU needs -icount shift=0)"),
-        ),
-    };
+    let counter = program::instruction_counter(&mut out, NAME);
 
     let mut points = open(&mut out, points_path, Mode::Read);
     let mut rates = open(&mut out, rates_path, Mode::Read);
@@ -144,7 +116,7 @@ pub extern "C" fn firmware_main() -> ! {
     let mut worst = (0.0_f64, 0usize, 0usize);
     let mut point = [0u8; POINT_BYTES];
     let mut host = [0u8; 8 * STATE_LEN];
-    while read_exact(&mut out, &mut points, &mut point, "the points") {
+    while read_record(&mut out, &mut points, &mut point, "the points") {
         if n == MAX_POINTS {
             fail(&mut out, 10, format_args!("more than {MAX_POINTS} points"));
         }
@@ -163,7 +135,7 @@ pub extern "C" fn firmware_main() -> ! {
         if let Err(e) = derivatives.write_all(&bytes) {
             fail(&mut out, 11, format_args!("writing {out_path:?}: {e:?}"));
         }
-        if !read_exact(&mut out, &mut rates, &mut host, "the host's derivatives") {
+        if !read_record(&mut out, &mut rates, &mut host, "the host's derivatives") {
             fail(
                 &mut out,
                 10,
@@ -215,14 +187,5 @@ pub extern "C" fn firmware_main() -> ! {
     let _ = writeln!(out, "firmware-model: figure rate_instructions_max={max}");
     let _ = writeln!(out, "firmware-model: figure rate_stack_bytes={stack_max}");
     let _ = writeln!(out, "firmware-model: figure rate_difference={:e}", worst.0);
-    if stack_limit_reached {
-        fail(
-            &mut out,
-            1,
-            format_args!("the evaluation reached the painted stack limit"),
-        );
-    }
-    let _ = writeln!(out, "firmware-model: OK");
-    out.flush();
-    semihosting::exit(0)
+    program::finish(&mut out, NAME, stack_limit_reached, "the evaluation")
 }

@@ -33,7 +33,7 @@ use fbw::effectiveness::ACTUATORS;
 use fbw::flight_record::{self, RecordedStep};
 use fbw::parameter_block::{self, SAFE_STATE};
 use fbw::Real;
-use firmware::instructions::InstructionCounter;
+use firmware::program;
 use firmware::semihosting::{self, File, LineWriter, Mode};
 use firmware::stack;
 
@@ -55,37 +55,25 @@ static mut INSTRUCTIONS: [u32; MAX_STEPS] = [0; MAX_STEPS];
 static mut CASCADE: MaybeUninit<Cascade> = MaybeUninit::uninit();
 
 fn fail(out: &mut LineWriter, status: u32, what: core::fmt::Arguments<'_>) -> ! {
-    let _ = writeln!(out, "firmware-pil: FAILED: {what}");
-    out.flush();
-    semihosting::exit(status)
+    program::fail(out, "firmware-pil", status, what)
 }
 
 fn arg<'a>(out: &mut LineWriter, words: semihosting::Words<'a>, key: &str) -> &'a CStr {
-    match semihosting::argument(words, key) {
-        Some(v) => v,
-        None => fail(
-            out,
-            10,
-            format_args!("no {key}=PATH on the command line (QEMU -append)"),
-        ),
-    }
+    program::path_argument(out, "firmware-pil", words, key)
 }
 
 fn read_exact(out: &mut LineWriter, file: &mut File, buf: &mut [u8], what: &str) {
-    let mut done = 0;
-    while done < buf.len() {
-        match file.read(&mut buf[done..]) {
-            Ok(0) => fail(
-                out,
-                10,
-                format_args!(
-                    "flight record ends inside {what} ({done} of {} bytes)",
-                    buf.len()
-                ),
+    match program::fill(file, buf) {
+        Ok(n) if n == buf.len() => {}
+        Ok(n) => fail(
+            out,
+            10,
+            format_args!(
+                "flight record ends inside {what} ({n} of {} bytes)",
+                buf.len()
             ),
-            Ok(n) => done += n,
-            Err(e) => fail(out, 11, format_args!("reading {what}: {e:?}")),
-        }
+        ),
+        Err(e) => fail(out, 11, format_args!("reading {what}: {e:?}")),
     }
 }
 
@@ -104,10 +92,7 @@ fn write_commands(out: &mut LineWriter, trace: &mut File, u: &[Real; ACTUATORS])
 pub extern "C" fn firmware_main() -> ! {
     let mut out = LineWriter::new();
     let mut line = [0u8; 512];
-    let words = match semihosting::command_line_words(&mut line) {
-        Ok(w) => w,
-        Err(e) => fail(&mut out, 10, format_args!("command line: {e:?}")),
-    };
+    let words = program::command_line(&mut out, "firmware-pil", &mut line);
     let params_path = arg(&mut out, words.clone(), "params");
     let record_path = arg(&mut out, words.clone(), "record");
     let trace_path = arg(&mut out, words, "trace");
@@ -169,14 +154,7 @@ pub extern "C" fn firmware_main() -> ! {
         core::mem::size_of::<Real>()
     );
 
-    let counter = match InstructionCounter::calibrate() {
-        Ok(c) => c,
-        Err(e) => fail(
-            &mut out,
-            12,
-            format_args!("instruction counter: {e:?} (QEMU needs -icount shift=0)"),
-        ),
-    };
+    let counter = program::instruction_counter(&mut out, "firmware-pil");
 
     // 2. Replay.
     let mut record = match File::open(record_path, Mode::Read) {
@@ -293,14 +271,10 @@ pub extern "C" fn firmware_main() -> ! {
         "firmware-pil: figure cascade_bytes={}",
         core::mem::size_of::<Cascade>()
     );
-    if stack_limit_reached {
-        fail(
-            &mut out,
-            1,
-            format_args!("the FBW step reached the painted stack limit"),
-        );
-    }
-    let _ = writeln!(out, "firmware-pil: OK");
-    out.flush();
-    semihosting::exit(0)
+    program::finish(
+        &mut out,
+        "firmware-pil",
+        stack_limit_reached,
+        "the FBW step",
+    )
 }
