@@ -3,7 +3,7 @@
 //! Equations (METHODS §4.4, transfer function `1/(τ s + 1)` with limits):
 //!
 //! - command limit: `c = clamp(x_cmd, min, max)`;
-//! - dynamics: `ẋ = clamp((c − x)/τ, −r, +r)` with `τ` the time constant [s] and `r` the
+//! - dynamics: `ẋ = clamp((c − x)/τ, −r, +r)` with `τ` the time constant \[s\] and `r` the
 //!   rate limit [units/s];
 //! - ideal actuator (`τ = 0`): the limit `τ → 0`, `ẋ = ±r` toward `c` and `ẋ = 0` on it.
 //!
@@ -35,7 +35,7 @@ use libm::exp;
 /// Parameters of a first-order, position- and rate-limited actuator.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ActuatorParams {
-    /// Time constant τ [s]; `0` is an ideal actuator limited only by its rate.
+    /// Time constant τ \[s\]; `0` is an ideal actuator limited only by its rate.
     pub time_constant_s: f64,
     /// Lower position limit [unit of the actuated quantity, e.g. rad].
     pub min: f64,
@@ -95,7 +95,7 @@ fn limit(x: f64, lo: f64, hi: f64) -> f64 {
 }
 
 impl ActuatorParams {
-    /// Parameters from a time constant [s], position limits [unit] and a rate limit
+    /// Parameters from a time constant \[s\], position limits [unit] and a rate limit
     /// [unit/s]; not validated (see [`ActuatorParams::validate`]).
     pub const fn new(time_constant_s: f64, min: f64, max: f64, rate_limit_per_s: f64) -> Self {
         Self {
@@ -159,7 +159,7 @@ impl ActuatorParams {
         }
     }
 
-    /// Position [unit] after `dt_s` [s] from `position` [unit] with `command` [unit] held:
+    /// Position [unit] after `dt_s` \[s\] from `position` [unit] with `command` [unit] held:
     /// the exact solution of [`Self::derivative`] (exponential in the linear region, ramp
     /// at the rate limit otherwise). Never overshoots the limited command. Non-finite
     /// inputs or `dt_s ≤ 0` return `position` unchanged.
@@ -249,7 +249,7 @@ impl Actuator {
         }
     }
 
-    /// Exact position [unit] after `dt_s` [s] in the current mode with `command` [unit]
+    /// Exact position [unit] after `dt_s` \[s\] in the current mode with `command` [unit]
     /// held. Stuck: `position` unchanged.
     pub fn step(&self, position: f64, command: f64, dt_s: f64) -> f64 {
         match self.mode {

@@ -35,7 +35,7 @@
 //!   depends on α, so the loads stay continuous where α is undefined.
 //!
 //! # Control surfaces (data-driven)
-//! Each surface `k` with deflection `δ_k` [rad] adds, with the effective deflection
+//! Each surface `k` with deflection `δ_k` \[rad\] adds, with the effective deflection
 //! `δ'_k = δ_k` for `δ_k ≥ 0` and `δ'_k = g_k δ_k` for `δ_k < 0`:
 //! `ΔC_l = e_l,k δ'`, `ΔC_m = e_m,k δ'`, `ΔC_n = e_n,k δ'`, `ΔC_L = cos²β e_L,k δ'`,
 //! `ΔC_Y = cos²β e_Y,k δ'`, `ΔC_D = e_D,k δ'²`. With the surfaces
@@ -80,13 +80,13 @@ pub struct AirData {
     pub v_air_b_mps: Vector3<f64>,
     /// True airspeed `V = |v_air|` [m/s].
     pub airspeed_mps: f64,
-    /// Angle of attack `α = atan2(w, u)` [rad], in [−π, π]; 0 when V = 0.
+    /// Angle of attack `α = atan2(w, u)` \[rad\], in [−π, π]; 0 when V = 0.
     pub alpha_rad: f64,
-    /// Sideslip angle `β = asin(v / V)` [rad], in [−π/2, π/2]; 0 when V = 0.
+    /// Sideslip angle `β = asin(v / V)` \[rad\], in [−π/2, π/2]; 0 when V = 0.
     pub beta_rad: f64,
     /// Air density ρ [kg/m³].
     pub density_kgpm3: f64,
-    /// Dynamic pressure `q̄ = ½ ρ V²` [Pa].
+    /// Dynamic pressure `q̄ = ½ ρ V²` \[Pa\].
     pub dynamic_pressure_pa: f64,
 }
 
@@ -130,7 +130,7 @@ pub struct ControlSurface {
     pub side_force_per_rad: f64,
     /// Drag coefficient increment `ΔC_D / δ'²` [1/rad²]; keep ≥ 0 so drag stays dissipative.
     pub drag_per_rad2: f64,
-    /// Effect of negative deflections relative to positive ones, `g` [1]: `δ' = g δ` for
+    /// Effect of negative deflections relative to positive ones, `g` \[1\]: `δ' = g δ` for
     /// `δ < 0`. 1 for a symmetric surface.
     pub negative_deflection_scale: f64,
 }
@@ -158,7 +158,7 @@ impl ControlSurface {
         }
     }
 
-    /// Effective deflection `δ'` [rad] for a deflection `deflection_rad` [rad].
+    /// Effective deflection `δ'` \[rad\] for a deflection `deflection_rad` \[rad\].
     pub fn effective_deflection_rad(&self, deflection_rad: f64) -> f64 {
         if deflection_rad < 0.0 {
             self.negative_deflection_scale * deflection_rad
@@ -243,43 +243,43 @@ impl ControlSurfaces {
 /// (roll, yaw) and chord (pitch).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AeroParams {
-    /// Reference (wing) area A [m²].
+    /// Reference (wing) area A \[m²\].
     pub reference_area_m2: f64,
-    /// Reference span b [m] (rolling and yawing moments, p and r damping).
+    /// Reference span b \[m\] (rolling and yawing moments, p and r damping).
     pub span_m: f64,
-    /// Reference (mean aerodynamic) chord c [m] (pitching moment, q damping).
+    /// Reference (mean aerodynamic) chord c \[m\] (pitching moment, q damping).
     pub chord_m: f64,
-    /// Aerodynamic reference point in body axes, from the body origin [m]; the moments of
+    /// Aerodynamic reference point in body axes, from the body origin \[m\]; the moments of
     /// the coefficients are about this point.
     pub reference_point_b_m: Vector3<f64>,
-    /// Drag coefficient at α = β = 0 (B: `c_d0`) [1].
+    /// Drag coefficient at α = β = 0 (B: `c_d0`) \[1\].
     pub c_d0: f64,
-    /// Induced-drag factor (B: `c_d`) [1]: attached-flow drag `c_d (c_l α)²`.
+    /// Induced-drag factor (B: `c_d`) \[1\]: attached-flow drag `c_d (c_l α)²`.
     pub c_d: f64,
     /// Lift-curve slope (B: `c_l`) [1/rad].
     pub c_l_per_rad: f64,
-    /// Lift coefficient at α = 0 (B: `c_l0`) [1].
+    /// Lift coefficient at α = 0 (B: `c_l0`) \[1\].
     pub c_l0: f64,
     /// Side-force slope (B: `c_s`) [1/rad] (`C_Y ≈ c_s β`; negative for a stable airframe).
     pub c_s_per_rad: f64,
     /// Rolling-moment slope, dihedral effect (B: `c_r`) [1/rad] (`C_l ≈ c_r β`; usually < 0).
     pub c_r_per_rad: f64,
-    /// Pitching moment per unit linear lift (B: `c_p`) [1] (`C_m ≈ c_p c_l α + c_p0`;
+    /// Pitching moment per unit linear lift (B: `c_p`) \[1\] (`C_m ≈ c_p c_l α + c_p0`;
     /// negative for static stability, ≈ −static margin in chords).
     pub c_p: f64,
-    /// Pitching-moment coefficient at α = 0 (B: `c_p0`) [1].
+    /// Pitching-moment coefficient at α = 0 (B: `c_p0`) \[1\].
     pub c_p0: f64,
     /// Yawing-moment slope, weathercock stability (B: `c_y`) [1/rad] (`C_n ≈ c_y β`; > 0 for
     /// a stable airframe).
     pub c_y_per_rad: f64,
-    /// Flat-plate drag coefficient at α = ±90° [1] (typically 1.2–2), added to `c_d0`.
+    /// Flat-plate drag coefficient at α = ±90° \[1\] (typically 1.2–2), added to `c_d0`.
     pub c_d90: f64,
-    /// Drag coefficient in purely sideways flow, β = ±90° [1].
+    /// Drag coefficient in purely sideways flow, β = ±90° \[1\].
     pub c_d_beta90: f64,
-    /// Pitching-moment coefficient of the stalled airframe at α = 90° [1]
+    /// Pitching-moment coefficient of the stalled airframe at α = 90° \[1\]
     /// (`C_m,fp = c_p90 sin α`; negative = nose-down, restoring).
     pub c_p90: f64,
-    /// Stall angle α_s [rad] (> 0, below π/2); centre of the blend to flat-plate flow.
+    /// Stall angle α_s \[rad\] (> 0, below π/2); centre of the blend to flat-plate flow.
     pub alpha_stall_rad: f64,
     /// Blend sharpness M [1/rad] (> 0); transition width ≈ 4.4 / M rad.
     pub stall_sharpness_per_rad: f64,
@@ -300,7 +300,7 @@ pub struct AeroParams {
 /// Aerodynamic loads and the coefficients behind them.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AeroLoads {
-    /// Total aerodynamic force in body axes [N].
+    /// Total aerodynamic force in body axes \[N\].
     pub force_b_n: Vector3<f64>,
     /// Total aerodynamic moment about the body origin, body axes [N·m]
     /// (`moment_ref_b_nm + reference_point_b_m × force_b_n`).
@@ -309,25 +309,25 @@ pub struct AeroLoads {
     pub moment_ref_b_nm: Vector3<f64>,
     /// Rate-damping part of the moment, body axes [N·m] (included in both moments).
     pub damping_moment_b_nm: Vector3<f64>,
-    /// Lift L, along −z_w [N].
+    /// Lift L, along −z_w \[N\].
     pub lift_n: f64,
-    /// Drag D, along −x_w (opposing the air-relative velocity) [N].
+    /// Drag D, along −x_w (opposing the air-relative velocity) \[N\].
     pub drag_n: f64,
-    /// Side force Y, along +y_w [N].
+    /// Side force Y, along +y_w \[N\].
     pub side_force_n: f64,
-    /// Lift coefficient C_L [1] (including surfaces).
+    /// Lift coefficient C_L \[1\] (including surfaces).
     pub lift_coeff: f64,
-    /// Drag coefficient C_D [1] (including surfaces).
+    /// Drag coefficient C_D \[1\] (including surfaces).
     pub drag_coeff: f64,
-    /// Side-force coefficient C_Y [1] (including surfaces).
+    /// Side-force coefficient C_Y \[1\] (including surfaces).
     pub side_force_coeff: f64,
-    /// Rolling-moment coefficient C_l [1] (static and surfaces; damping excluded).
+    /// Rolling-moment coefficient C_l \[1\] (static and surfaces; damping excluded).
     pub roll_coeff: f64,
-    /// Pitching-moment coefficient C_m [1] (static and surfaces; damping excluded).
+    /// Pitching-moment coefficient C_m \[1\] (static and surfaces; damping excluded).
     pub pitch_coeff: f64,
-    /// Yawing-moment coefficient C_n [1] (static and surfaces; damping excluded).
+    /// Yawing-moment coefficient C_n \[1\] (static and surfaces; damping excluded).
     pub yaw_coeff: f64,
-    /// Attached-flow weight σ(α) [1]: 1 = linear model, 0 = flat plate.
+    /// Attached-flow weight σ(α) \[1\]: 1 = linear model, 0 = flat plate.
     pub attached_weight: f64,
 }
 
@@ -350,8 +350,8 @@ fn logistic(x: f64) -> f64 {
     }
 }
 
-/// Attached-flow weight σ(α) [1] of the module header for angle of attack `alpha_rad`
-/// [rad], stall angle `alpha_stall_rad` [rad] and blend sharpness `sharpness_per_rad`
+/// Attached-flow weight σ(α) \[1\] of the module header for angle of attack `alpha_rad`
+/// \[rad\], stall angle `alpha_stall_rad` \[rad\] and blend sharpness `sharpness_per_rad`
 /// [1/rad]: 1 at α = 0, ≈ 1 below stall, 0 at α = ±π, in [0, 1].
 pub fn attached_weight(alpha_rad: f64, alpha_stall_rad: f64, sharpness_per_rad: f64) -> f64 {
     let s = |a: f64| {
@@ -375,10 +375,10 @@ pub fn attached_weight(alpha_rad: f64, alpha_stall_rad: f64, sharpness_per_rad: 
 /// - `air`: air data of the aerodynamic reference point (from [`AirData::new`]);
 /// - `omega_air_b_radps`: body angular velocity relative to the air (p, q, r), body axes
 ///   [rad/s];
-/// - `surface_deflections_rad`: deflections [rad] in the order of `params.surfaces`;
+/// - `surface_deflections_rad`: deflections \[rad\] in the order of `params.surfaces`;
 ///   extra entries are ignored, missing ones are taken as 0.
 ///
-/// Returns forces in body axes [N], moments about the body origin and about the reference
+/// Returns forces in body axes \[N\], moments about the body origin and about the reference
 /// point [N·m], and the coefficients. All loads are exactly zero at zero airspeed.
 pub fn loads(
     params: &AeroParams,

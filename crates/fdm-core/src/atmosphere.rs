@@ -67,28 +67,28 @@ pub const GAS_CONSTANT_J_PER_MOL_K: f64 = 8.314_32;
 pub const MOLAR_MASS_KG_PER_MOL: f64 = 0.028_964_4;
 /// Standard gravity at sea level, g0 [m/s²].
 pub const STANDARD_GRAVITY_MPS2: f64 = 9.806_65;
-/// Effective Earth radius of the geopotential conversion, r0 [m].
+/// Effective Earth radius of the geopotential conversion, r0 \[m\].
 pub const EARTH_RADIUS_M: f64 = 6_356_766.0;
 /// Ratio of specific heats of air, γ [-].
 pub const HEAT_CAPACITY_RATIO: f64 = 1.4;
-/// Sea-level temperature, T0 [K].
+/// Sea-level temperature, T0 \[K\].
 pub const SEA_LEVEL_TEMPERATURE_K: f64 = 288.15;
-/// Sea-level pressure, p0 [Pa].
+/// Sea-level pressure, p0 \[Pa\].
 pub const SEA_LEVEL_PRESSURE_PA: f64 = 101_325.0;
 /// Sutherland's constant β of the viscosity law [kg/(m·s·K^½)].
 pub const SUTHERLAND_BETA: f64 = 1.458e-6;
-/// Sutherland's temperature S of the viscosity law [K].
+/// Sutherland's temperature S of the viscosity law \[K\].
 pub const SUTHERLAND_TEMPERATURE_K: f64 = 110.4;
-/// Lowest geometric altitude of the model [m]; lower altitudes are clamped to it.
+/// Lowest geometric altitude of the model \[m\]; lower altitudes are clamped to it.
 pub const MIN_ALTITUDE_M: f64 = -5_000.0;
-/// Highest geometric altitude of the model [m]; higher altitudes are clamped to it.
+/// Highest geometric altitude of the model \[m\]; higher altitudes are clamped to it.
 pub const MAX_ALTITUDE_M: f64 = 86_000.0;
-/// Lower bound of the offset temperature `T + ΔT` [K].
+/// Lower bound of the offset temperature `T + ΔT` \[K\].
 pub const MIN_TEMPERATURE_K: f64 = 1.0;
-/// Upper bound of the offset temperature `T + ΔT` [K].
+/// Upper bound of the offset temperature `T + ΔT` \[K\].
 pub const MAX_TEMPERATURE_K: f64 = 10_000.0;
 
-/// Geopotential base altitudes `H_b` of the layers [m]: the seven layers of the standard
+/// Geopotential base altitudes `H_b` of the layers \[m\]: the seven layers of the standard
 /// and the isothermal layer from 84.852 km geopotential upwards.
 pub const LAYER_BASE_GEOPOTENTIAL_M: [f64; 8] = [
     0.0, 11_000.0, 20_000.0, 32_000.0, 47_000.0, 51_000.0, 71_000.0, 84_852.0,
@@ -106,10 +106,10 @@ const SPECIFIC_GAS_CONSTANT_J_PER_KG_K: f64 = GAS_CONSTANT_J_PER_MOL_K / MOLAR_M
 /// Ambient air properties at one altitude.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AirState {
-    /// Static temperature [K] (the standard's molecular-scale temperature `T_M`, plus any
+    /// Static temperature \[K\] (the standard's molecular-scale temperature `T_M`, plus any
     /// offset; see the module documentation).
     pub temperature_k: f64,
-    /// Static pressure [Pa].
+    /// Static pressure \[Pa\].
     pub pressure_pa: f64,
     /// Density [kg/m³].
     pub density_kgpm3: f64,
@@ -122,17 +122,17 @@ pub struct AirState {
 /// The 1976 standard atmosphere with an optional temperature offset.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Us1976 {
-    /// Offset added to the standard temperature [K]; pressure keeps its standard profile.
+    /// Offset added to the standard temperature \[K\]; pressure keeps its standard profile.
     pub temperature_offset_k: f64,
 }
 
-/// Geopotential altitude `H = r0 h / (r0 + h)` [m] of the geometric altitude `h` [m],
+/// Geopotential altitude `H = r0 h / (r0 + h)` \[m\] of the geometric altitude `h` \[m\],
 /// with `r0` = [`EARTH_RADIUS_M`]. Meaningful for `h > −r0`; no clamping is applied.
 pub fn geopotential_altitude_m(geometric_m: f64) -> f64 {
     EARTH_RADIUS_M * geometric_m / (EARTH_RADIUS_M + geometric_m)
 }
 
-/// Geometric altitude `h = r0 H / (r0 − H)` [m] of the geopotential altitude `H` [m], the
+/// Geometric altitude `h = r0 H / (r0 − H)` \[m\] of the geopotential altitude `H` \[m\], the
 /// inverse of [`geopotential_altitude_m`]. Meaningful for `H < r0`; no clamping is applied.
 pub fn geometric_altitude_m(geopotential_m: f64) -> f64 {
     EARTH_RADIUS_M * geopotential_m / (EARTH_RADIUS_M - geopotential_m)
@@ -174,7 +174,7 @@ fn standard_state(geopotential_m: f64) -> (f64, f64) {
 }
 
 impl Us1976 {
-    /// Air properties at geometric altitude `altitude_m` [m].
+    /// Air properties at geometric altitude `altitude_m` \[m\].
     ///
     /// Altitudes outside [`MIN_ALTITUDE_M`, `MAX_ALTITUDE_M`] are clamped to that range, a
     /// NaN altitude gives the sea-level state; a NaN offset counts as zero and the offset

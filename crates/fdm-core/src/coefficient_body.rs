@@ -17,11 +17,11 @@ use nalgebra::Vector3;
 pub struct CoefficientBody {
     /// Mass properties.
     pub mass: MassProperties,
-    /// Reference area S [m²].
+    /// Reference area S \[m²\].
     pub reference_area_m2: f64,
-    /// Reference span b [m].
+    /// Reference span b \[m\].
     pub span_m: f64,
-    /// Reference chord c [m].
+    /// Reference chord c \[m\].
     pub chord_m: f64,
     /// Drag coefficient C_D [-].
     pub cd: f64,

@@ -21,11 +21,11 @@ use nalgebra::{Matrix3, Vector3};
 /// A geodetic position.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Geodetic {
-    /// Geodetic latitude [rad], positive north.
+    /// Geodetic latitude \[rad\], positive north.
     pub latitude_rad: f64,
-    /// Longitude [rad], positive east.
+    /// Longitude \[rad\], positive east.
     pub longitude_rad: f64,
-    /// Height above the ellipsoid (flat Earth: above the reference point) [m].
+    /// Height above the ellipsoid (flat Earth: above the reference point) \[m\].
     pub altitude_m: f64,
 }
 
@@ -34,11 +34,11 @@ pub struct Geodetic {
 pub enum FlatGravity {
     /// The same acceleration everywhere [m/s²].
     Constant(f64),
-    /// `g0 (R / (R + h))²` with sea-level gravity `g0` [m/s²] and radius `R` [m].
+    /// `g0 (R / (R + h))²` with sea-level gravity `g0` [m/s²] and radius `R` \[m\].
     InverseSquare {
         /// Gravity at zero altitude [m/s²].
         g0_mps2: f64,
-        /// Earth radius [m].
+        /// Earth radius \[m\].
         radius_m: f64,
     },
 }
@@ -63,13 +63,13 @@ impl Default for FlatEarth {
 
 /// Standard gravity g₀ [m/s²].
 pub const STANDARD_GRAVITY_MPS2: f64 = 9.806_65;
-/// Mean Earth radius used to map flat-Earth offsets to latitude and longitude [m].
+/// Mean Earth radius used to map flat-Earth offsets to latitude and longitude \[m\].
 pub const MEAN_RADIUS_M: f64 = 6_371_008.8;
 
 /// The WGS-84 ellipsoid with J2 gravitation, rotating about its z axis.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Wgs84 {
-    /// Semi-major axis a [m].
+    /// Semi-major axis a \[m\].
     pub semi_major_axis_m: f64,
     /// Flattening f [-].
     pub flattening: f64,
@@ -109,7 +109,7 @@ impl Wgs84 {
         self.flattening * (2.0 - self.flattening)
     }
 
-    /// ECEF position of a geodetic point [m].
+    /// ECEF position of a geodetic point \[m\].
     pub fn geodetic_to_ecef(&self, g: &Geodetic) -> Vector3<f64> {
         let (sl, cl) = (sin(g.latitude_rad), cos(g.latitude_rad));
         let (so, co) = (sin(g.longitude_rad), cos(g.longitude_rad));

@@ -26,7 +26,7 @@ pub struct Environment {
     /// The atmosphere.
     pub atmosphere: Us1976,
     /// Height of the (flat) ground above the ellipsoid, or above the flat Earth's origin,
-    /// where landing gear meets it [m].
+    /// where landing gear meets it \[m\].
     pub ground_altitude_m: f64,
 }
 
@@ -43,11 +43,11 @@ pub struct FlightCondition {
     pub v_air_b_mps: Vector3<f64>,
     /// True airspeed [m/s].
     pub airspeed_mps: f64,
-    /// Angle of attack [rad].
+    /// Angle of attack \[rad\].
     pub alpha_rad: f64,
-    /// Sideslip angle [rad].
+    /// Sideslip angle \[rad\].
     pub beta_rad: f64,
-    /// Dynamic pressure [Pa].
+    /// Dynamic pressure \[Pa\].
     pub dynamic_pressure_pa: f64,
     /// Mach number [-].
     pub mach: f64,

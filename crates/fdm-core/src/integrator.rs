@@ -38,9 +38,9 @@ pub struct Dopri5 {
     pub rtol: f64,
     /// Absolute tolerance per component.
     pub atol: f64,
-    /// Largest step [s].
+    /// Largest step \[s\].
     pub h_max: f64,
-    /// Smallest step before giving up [s].
+    /// Smallest step before giving up \[s\].
     pub h_min: f64,
     /// Most steps (accepted or rejected) in one call to [`Dopri5::integrate`].
     pub max_steps: usize,
@@ -61,11 +61,11 @@ impl Default for Dopri5 {
 /// Why an adaptive integration stopped early.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum IntegrationError {
-    /// The step fell below `h_min` at the given time [s].
+    /// The step fell below `h_min` at the given time \[s\].
     StepTooSmall(f64),
-    /// The step budget ran out at the given time [s].
+    /// The step budget ran out at the given time \[s\].
     TooManySteps(f64),
-    /// The derivative or the state became non-finite at the given time [s].
+    /// The derivative or the state became non-finite at the given time \[s\].
     NotFinite(f64),
 }
 

@@ -45,17 +45,17 @@ pub const MAX_WHEELS: usize = 8;
 /// Default regularisation speed `v_ε` of the friction sign [m/s].
 pub const DEFAULT_FRICTION_SPEED_MPS: f64 = 0.05;
 
-/// Default damping onset depth `δ_on` [m]: damping ramps in over the first centimetre.
+/// Default damping onset depth `δ_on` \[m\]: damping ramps in over the first centimetre.
 pub const DEFAULT_DAMPING_ONSET_M: f64 = 0.01;
 
-/// Upper bound of a wheel's normal force [N] (numerical guard only: 10¹² N).
+/// Upper bound of a wheel's normal force \[N\] (numerical guard only: 10¹² N).
 pub const FORCE_LIMIT_N: f64 = 1.0e12;
 
 /// One wheel (strut plus tyre) of the landing gear.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Wheel {
     /// Contact point at full extension (bottom of the tyre) in body axes, relative to
-    /// the body reference point [m].
+    /// the body reference point \[m\].
     pub position_b_m: Vector3<f64>,
     /// Spring stiffness k [N/m], > 0.
     pub stiffness_npm: f64,
@@ -70,7 +70,7 @@ pub struct Wheel {
     pub brake_friction: f64,
     /// Friction circle μ_max [-], ≥ 0: the total ground-plane friction is at most μ_max N.
     pub friction_limit: f64,
-    /// Steering authority [rad], ≥ 0: the steer command is limited to ±this; 0 for a
+    /// Steering authority \[rad\], ≥ 0: the steer command is limited to ±this; 0 for a
     /// fixed wheel.
     pub max_steer_rad: f64,
 }
@@ -165,7 +165,7 @@ impl Wheel {
 /// Kinematic state of the body as seen by the gear.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GearBodyState {
-    /// Position of the body reference point in NED [m].
+    /// Position of the body reference point in NED \[m\].
     pub pos_ned_m: Vector3<f64>,
     /// Attitude: direction-cosine matrix body → NED (`v_n = c_nb v_b`).
     pub c_nb: Matrix3<f64>,
@@ -178,7 +178,7 @@ pub struct GearBodyState {
 /// Pilot/FCS inputs to the gear, per wheel (same index as the wheels).
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct GearInputs {
-    /// Steer angle per wheel [rad], positive turns the wheel's heading toward body +y;
+    /// Steer angle per wheel \[rad\], positive turns the wheel's heading toward body +y;
     /// limited to ±`max_steer_rad` of the wheel.
     pub steer_rad: [f64; MAX_WHEELS],
     /// Brake command per wheel [-], limited to [0, 1].
@@ -188,15 +188,15 @@ pub struct GearInputs {
 /// Result of a gear evaluation.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GearOutput {
-    /// Total gear force on the body, body axes [N].
+    /// Total gear force on the body, body axes \[N\].
     pub force_b_n: Vector3<f64>,
     /// Total gear moment about the body reference point, body axes [N·m].
     pub moment_b_nm: Vector3<f64>,
-    /// Normal (ground-reaction) force per wheel [N], ≥ 0; 0 beyond `count`.
+    /// Normal (ground-reaction) force per wheel \[N\], ≥ 0; 0 beyond `count`.
     pub normal_force_n: [f64; MAX_WHEELS],
-    /// Penetration per wheel [m], 0 when not touching the ground.
+    /// Penetration per wheel \[m\], 0 when not touching the ground.
     pub penetration_m: [f64; MAX_WHEELS],
-    /// Magnitude of the ground-plane friction per wheel [N].
+    /// Magnitude of the ground-plane friction per wheel \[N\].
     pub friction_force_n: [f64; MAX_WHEELS],
     /// Number of wheels evaluated.
     pub count: usize,
@@ -225,9 +225,9 @@ pub struct LandingGear {
     count: usize,
     /// Friction regularisation speed v_ε [m/s], > 0.
     pub friction_speed_mps: f64,
-    /// Damping onset depth δ_on [m], ≥ 0 (0: damping acts fully from first contact).
+    /// Damping onset depth δ_on \[m\], ≥ 0 (0: damping acts fully from first contact).
     pub damping_onset_m: f64,
-    /// Summed normal force above which `weight_on_wheels` is set [N], ≥ 0.
+    /// Summed normal force above which `weight_on_wheels` is set \[N\], ≥ 0.
     pub weight_on_wheels_threshold_n: f64,
 }
 
@@ -350,7 +350,7 @@ impl LandingGear {
     }
 
     /// Forces and moments of all wheels on flat ground at NED down-coordinate
-    /// `ground_down_m` [m] (positive down), for body state `state` and inputs `inputs`.
+    /// `ground_down_m` \[m\] (positive down), for body state `state` and inputs `inputs`.
     pub fn evaluate(
         &self,
         state: &GearBodyState,

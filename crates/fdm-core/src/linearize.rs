@@ -4,10 +4,10 @@
 //! Linear state (the minimal coordinates of the aircraft state, [`LIN_STATE_LEN`]):
 //! `u, v, w` body velocity relative to the Earth [m/s]; `p, q, r` body rate relative to
 //! inertial space [rad/s]; `φ, θ, ψ` Euler angles relative to local NED at the point
-//! [rad]; `north, east, down` displacement from the point, local NED [m]; then the rotor
-//! speeds [rev/s], tilt angles [rad] and surface positions [rad] as in
+//! \[rad\]; `north, east, down` displacement from the point, local NED \[m\]; then the rotor
+//! speeds [rev/s], tilt angles \[rad\] and surface positions \[rad\] as in
 //! [`crate::tiltrotor`]. Inputs ([`LIN_INPUT_LEN`]): rotor speed commands [rev/s], tilt
-//! commands [rad], surface commands [rad].
+//! commands \[rad\], surface commands \[rad\].
 //!
 //! Rates of the attitude coordinates come from the quaternion rate: `ω_nb = 2 q_nb* ⊗ q̇_nb`
 //! (the NED frame at the point is held fixed, so on WGS-84 the transport rate of a moving

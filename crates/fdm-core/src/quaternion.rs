@@ -26,14 +26,14 @@ pub struct Quaternion {
     pub z: f64,
 }
 
-/// Euler angles of the 3-2-1 sequence [rad].
+/// Euler angles of the 3-2-1 sequence \[rad\].
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct EulerAngles {
-    /// Roll φ about x [rad].
+    /// Roll φ about x \[rad\].
     pub roll_rad: f64,
-    /// Pitch θ about y [rad].
+    /// Pitch θ about y \[rad\].
     pub pitch_rad: f64,
-    /// Yaw ψ about z [rad].
+    /// Yaw ψ about z \[rad\].
     pub yaw_rad: f64,
 }
 

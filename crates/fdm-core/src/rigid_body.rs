@@ -39,9 +39,9 @@ pub const STATE_LEN: usize = 13;
 /// Mass properties of the whole vehicle at one configuration.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MassProperties {
-    /// Total mass [kg].
+    /// Total mass \[kg\].
     pub mass_kg: f64,
-    /// Centre of gravity relative to the reference point, body axes [m].
+    /// Centre of gravity relative to the reference point, body axes \[m\].
     pub cg_b_m: Vector3<f64>,
     /// Inertia tensor about the centre of gravity, body axes [kg·m²] (products of
     /// inertia with the sign convention `I_xz = -∫ x z dm` held in the off-diagonals).
@@ -100,7 +100,7 @@ impl MassProperties {
 }
 
 /// `m (|p|² 1 − p pᵀ)` [kg·m²]: the inertia about the reference point of a point mass
-/// `m` [kg] at `p` [m] (the parallel-axis term), written out as the symmetric matrix
+/// `m` \[kg\] at `p` \[m\] (the parallel-axis term), written out as the symmetric matrix
 /// `m [[y²+z², −xy, −xz], [−xy, x²+z², −yz], [−xz, −yz, x²+y²]]`.
 #[inline(always)]
 pub fn parallel_axis(p: &Vector3<f64>, m: f64) -> Matrix3<f64> {
@@ -123,7 +123,7 @@ pub fn parallel_axis(p: &Vector3<f64>, m: f64) -> Matrix3<f64> {
 /// External loads other than gravity, body axes.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Loads {
-    /// Force [N].
+    /// Force \[N\].
     pub force_b_n: Vector3<f64>,
     /// Moment about the reference point [N·m].
     pub moment_b_nm: Vector3<f64>,
@@ -148,7 +148,7 @@ impl core::ops::AddAssign for Loads {
 /// The rigid-body state.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RigidBodyState {
-    /// Position of the reference point in the Earth frame [m].
+    /// Position of the reference point in the Earth frame \[m\].
     pub pos_e_m: Vector3<f64>,
     /// Attitude: rotates body vectors into the Earth frame.
     pub q_eb: Quaternion,

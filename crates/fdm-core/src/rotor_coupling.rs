@@ -35,14 +35,14 @@ use nalgebra::{Matrix3, Vector3};
 /// The fixed geometry and inertia of one tilting rotor assembly.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RotorBody {
-    /// Mass of the tilting assembly (rotor, hub, nacelle) [kg], centred at the hub.
+    /// Mass of the tilting assembly (rotor, hub, nacelle) \[kg\], centred at the hub.
     pub mass_kg: f64,
     /// Inertia about the hub in the rotor frame (x_r = spin axis) [kg·m²]; axisymmetric
     /// about x_r.
     pub inertia_r_kgm2: Matrix3<f64>,
-    /// Tilt pivot, body axes, from the reference point [m].
+    /// Tilt pivot, body axes, from the reference point \[m\].
     pub pivot_b_m: Vector3<f64>,
-    /// Hub relative to the pivot, rotor frame [m] (the pylon).
+    /// Hub relative to the pivot, rotor frame \[m\] (the pylon).
     pub pylon_r_m: Vector3<f64>,
     /// Unit tilt axis, body axes (body y for a conventional tilt-rotor).
     pub tilt_axis_b: Vector3<f64>,
@@ -53,7 +53,7 @@ pub struct RotorBody {
 /// The motion of one rotor at an instant.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct RotorMotion {
-    /// Tilt angle [rad].
+    /// Tilt angle \[rad\].
     pub tilt_rad: f64,
     /// Tilt rate [rad/s].
     pub tilt_rate_radps: f64,
@@ -168,7 +168,7 @@ fn rotate_inertia(c: &Matrix3<f64>, j: &Matrix3<f64>) -> (Matrix3<f64>, Vector3<
 pub struct RotorPose {
     /// Rotor frame to body: `C_br`.
     pub c_br: Matrix3<f64>,
-    /// Hub position, body axes [m].
+    /// Hub position, body axes \[m\].
     pub hub_b_m: Vector3<f64>,
     /// Hub velocity relative to the airframe [m/s].
     pub hub_rate_b_mps: Vector3<f64>,

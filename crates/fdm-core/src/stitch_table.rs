@@ -56,7 +56,7 @@ pub const MAX_DIM: usize = 4096;
 pub enum AxisKind {
     /// Airspeed `V = √(u² + w²)` [m/s] (METHODS §4.2); the matrices see it low-pass filtered.
     Airspeed,
-    /// Altitude [m] (minus the NED down position).
+    /// Altitude \[m\] (minus the NED down position).
     Altitude,
     /// Set by the caller (nacelle or tilt angle, flap) in the axis's own unit.
     External,
@@ -332,7 +332,7 @@ pub struct Table<'a> {
     layout: Layout,
     axes: [Option<Axis<'a>>; MAX_AXES],
     data_offset: usize,
-    /// Whole-vehicle mass [kg].
+    /// Whole-vehicle mass \[kg\].
     pub mass_kg: f64,
     /// Inertia about the reference point, body axes: Jxx, Jyy, Jzz, Jxy, Jxz, Jyz [kg m²]
     /// (products with the sign of the tensor's off-diagonal entries).

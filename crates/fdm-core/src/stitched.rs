@@ -3,8 +3,8 @@
 //! 6-DOF equations of motion around them.
 //!
 //! State (`n_x + 3` scalars): the table's states — `u, v, w` body velocity [m/s],
-//! `p, q, r` body rate [rad/s], `φ, θ, ψ` 3-2-1 Euler angles [rad], then the higher-order
-//! states in the table's units — followed by the NED position `north, east, down` [m]
+//! `p, q, r` body rate [rad/s], `φ, θ, ψ` 3-2-1 Euler angles \[rad\], then the higher-order
+//! states in the table's units — followed by the NED position `north, east, down` \[m\]
 //! (altitude = −down). Input: the table's `n_u` inputs.
 //!
 //! Evaluation ([`StitchedPlant::derivative`]), METHODS §4.1 steps 1–7:

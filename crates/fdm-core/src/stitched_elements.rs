@@ -13,7 +13,7 @@
 /// A first-order actuator with position and rate limits (module header).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FirstOrderActuator {
-    /// Time constant [s] (0: rate limit only).
+    /// Time constant \[s\] (0: rate limit only).
     pub time_constant_s: f64,
     /// Lowest position.
     pub min: f64,
@@ -57,7 +57,7 @@ impl FirstOrderActuator {
 /// Governor gains over nacelle angle and the speed reference (module header).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GovernorSchedule<'a> {
-    /// Nacelle angles [deg], increasing.
+    /// Nacelle angles \[deg\], increasing.
     pub nacelle_deg: &'a [f64],
     /// Proportional gain at each angle [collective unit per rad/s].
     pub kp: &'a [f64],
@@ -111,7 +111,7 @@ impl GovernorSchedule<'_> {
 /// The governor's integrator state (module header).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct RotorGovernor {
-    /// `∫e dt` [rad].
+    /// `∫e dt` \[rad\].
     pub integral_rad: f64,
 }
 

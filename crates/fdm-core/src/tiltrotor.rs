@@ -15,8 +15,8 @@
 //! 5. the rigid-body equations with the current mass properties ([`crate::rigid_body`]).
 //!
 //! State layout ([`STATE_LEN`] scalars): rigid body (13, as [`RigidBodyState`]), rotor
-//! speeds n_i [rev/s] (`MAX_ROTORS`), tilt angles δ_i [rad] (`MAX_ROTORS`), surface
-//! positions [rad] (`MAX_SURFACES`); entries past the vehicle's counts stay zero.
+//! speeds n_i [rev/s] (`MAX_ROTORS`), tilt angles δ_i \[rad\] (`MAX_ROTORS`), surface
+//! positions \[rad\] (`MAX_SURFACES`); entries past the vehicle's counts stay zero.
 //! Tilt: δ = 0 thrust along the zero-tilt rotor axis (body +x for a conventional layout),
 //! δ = 90° thrust along -z (hover).
 use crate::actuator::{Actuator, ActuatorMode, ActuatorParams};
@@ -82,9 +82,9 @@ pub struct TiltRotor {
 pub struct Commands {
     /// Rotor speed commands to the speed controllers [rev/s].
     pub rotor_speed_revps: [f64; MAX_ROTORS],
-    /// Tilt angle commands [rad].
+    /// Tilt angle commands \[rad\].
     pub tilt_rad: [f64; MAX_ROTORS],
-    /// Surface deflection commands [rad].
+    /// Surface deflection commands \[rad\].
     pub surface_rad: [f64; MAX_SURFACES],
     /// Landing-gear steering and brakes.
     pub gear: GearInputs,
@@ -118,7 +118,7 @@ pub struct Outputs {
     pub gear: GearOutput,
     /// Internal-motion (multibody) loads.
     pub internal: Loads,
-    /// Gravity on the whole vehicle, body axes [N].
+    /// Gravity on the whole vehicle, body axes \[N\].
     pub gravity_b_n: Vector3<f64>,
     /// Sum of aerodynamic, propeller and gear loads (no gravity, no internal loads).
     pub external: Loads,
@@ -139,9 +139,9 @@ pub struct AircraftState {
     pub body: RigidBodyState,
     /// Rotor speeds [rev/s] (non-negative).
     pub rotor_speed_revps: [f64; MAX_ROTORS],
-    /// Tilt angles [rad].
+    /// Tilt angles \[rad\].
     pub tilt_rad: [f64; MAX_ROTORS],
-    /// Surface positions [rad].
+    /// Surface positions \[rad\].
     pub surface_rad: [f64; MAX_SURFACES],
 }
 

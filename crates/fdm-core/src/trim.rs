@@ -46,20 +46,20 @@ pub const MAX_RESIDUALS: usize = 7;
 /// One unknown of a trim problem.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Unknown {
-    /// Pitch angle θ [rad].
+    /// Pitch angle θ \[rad\].
     Pitch,
-    /// Roll angle φ [rad].
+    /// Roll angle φ \[rad\].
     Roll,
-    /// Yaw angle ψ relative to the track [rad] (sets sideslip).
+    /// Yaw angle ψ relative to the track \[rad\] (sets sideslip).
     Yaw,
     /// Speed of the rotors in the bit mask (bit i = rotor i), moved together [rev/s].
     RotorSpeed(u16),
-    /// Tilt of the rotors in the bit mask, moved together [rad].
+    /// Tilt of the rotors in the bit mask, moved together \[rad\].
     Tilt(u16),
-    /// Deflection of one surface [rad].
+    /// Deflection of one surface \[rad\].
     Surface(usize),
     /// Deflection of the surfaces in the bit mask (bit j = surface j), moved together
-    /// [rad] (e.g. both ruddervators of a V-tail as a pitch control).
+    /// \[rad\] (e.g. both ruddervators of a V-tail as a pitch control).
     Surfaces(u16),
 }
 
@@ -101,9 +101,9 @@ pub struct Condition {
     pub turn_rate_radps: f64,
     /// Prescribed acceleration, NED [m/s²] (e.g. vertical take-off: `(0, 0, −a)`).
     pub accel_ned_mps2: Vector3<f64>,
-    /// Altitude [m].
+    /// Altitude \[m\].
     pub altitude_m: f64,
-    /// Sideslip target [rad] (used when the residual set includes sideslip).
+    /// Sideslip target \[rad\] (used when the residual set includes sideslip).
     pub sideslip_rad: f64,
 }
 

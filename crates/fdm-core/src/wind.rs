@@ -3,7 +3,7 @@
 //!
 //! Frames and units: the wind is the velocity of the air relative to the Earth in local NED
 //! axes [m/s], the input of [`crate::flight_condition::FlightCondition::evaluate`].
-//! "Altitude" in this module is the height above the ground [m]: the shear laws and the
+//! "Altitude" in this module is the height above the ground \[m\]: the shear laws and the
 //! low-altitude turbulence scales of MIL-F-8785C are defined above ground level.
 //! References: MIL-F-8785C (1980) §3.7 *Atmospheric disturbances*, and MIL-HDBK-1797
 //! (1997) Appendix A, which restates it.
@@ -115,15 +115,15 @@ use core::f64::consts::{FRAC_1_SQRT_2, PI, SQRT_2};
 use libm::{atan2, cbrt, cos, exp, expm1, log, pow, sin, sqrt};
 use nalgebra::Vector3;
 
-/// One foot [m].
+/// One foot \[m\].
 pub const FOOT_M: f64 = 0.3048;
 /// One knot [m/s].
 pub const KNOT_MPS: f64 = 1852.0 / 3600.0;
-/// MIL-F-8785C's reference height for the wind speed W₂₀, 20 ft [m].
+/// MIL-F-8785C's reference height for the wind speed W₂₀, 20 ft \[m\].
 pub const W20_HEIGHT_M: f64 = 20.0 * FOOT_M;
-/// Roughness length of the logarithmic shear for flight phase category C, 0.15 ft [m].
+/// Roughness length of the logarithmic shear for flight phase category C, 0.15 ft \[m\].
 pub const ROUGHNESS_CATEGORY_C_M: f64 = 0.15 * FOOT_M;
-/// Roughness length of the logarithmic shear for the other flight phases, 2.0 ft [m].
+/// Roughness length of the logarithmic shear for the other flight phases, 2.0 ft \[m\].
 pub const ROUGHNESS_OTHER_PHASES_M: f64 = 2.0 * FOOT_M;
 /// Horizontal mean wind below which the turbulence axes use the calm heading [m/s].
 pub const CALM_WIND_MPS: f64 = 0.1;
@@ -175,7 +175,7 @@ pub enum ShearLaw {
     },
     /// `ln(h/z₀)/ln(h_ref/z₀)` (MIL-F-8785C).
     Logarithmic {
-        /// The roughness length `z₀` [m] ([`ROUGHNESS_CATEGORY_C_M`],
+        /// The roughness length `z₀` \[m\] ([`ROUGHNESS_CATEGORY_C_M`],
         /// [`ROUGHNESS_OTHER_PHASES_M`]).
         roughness_length_m: f64,
     },
@@ -186,7 +186,7 @@ pub enum ShearLaw {
 pub struct WindShear {
     /// The wind at the reference height, NED [m/s] (normally horizontal).
     pub reference_wind_ned_mps: Vector3<f64>,
-    /// The reference height `h_ref` [m].
+    /// The reference height `h_ref` \[m\].
     pub reference_altitude_m: f64,
     /// The profile.
     pub law: ShearLaw,
@@ -209,7 +209,7 @@ impl WindShear {
         }
     }
 
-    /// The ratio `|w(h)| / |w(h_ref)|` at height `altitude_m` [m] (module header); `0` at
+    /// The ratio `|w(h)| / |w(h_ref)|` at height `altitude_m` \[m\] (module header); `0` at
     /// and below the ground (or `z₀`) and for invalid parameters.
     pub fn factor(&self, altitude_m: f64) -> f64 {
         let h = altitude_m;
@@ -253,14 +253,14 @@ pub enum GustShape {
 /// What the gust's progress is measured in.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum GustExtent {
-    /// Distance flown through the air: the gradient length `d_m` [m].
+    /// Distance flown through the air: the gradient length `d_m` \[m\].
     Length {
-        /// Distance from the gust's start to its peak [m].
+        /// Distance from the gust's start to its peak \[m\].
         gradient_length_m: f64,
     },
-    /// Time: the rise time `t_m` [s].
+    /// Time: the rise time `t_m` \[s\].
     Duration {
-        /// Time from the gust's start to its peak [s].
+        /// Time from the gust's start to its peak \[s\].
         rise_time_s: f64,
     },
 }
@@ -268,7 +268,7 @@ pub enum GustExtent {
 /// A discrete 1-cosine gust (module header).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DiscreteGust {
-    /// When the gust starts [s].
+    /// When the gust starts \[s\].
     pub start_time_s: f64,
     /// Its gradient length or rise time.
     pub extent: GustExtent,
@@ -299,7 +299,7 @@ impl DiscreteGust {
         0.5 * (1.0 - cos(PI * s))
     }
 
-    /// The progress `x/d_m` at time `time_s` [s] after flying `distance_m` [m] through the
+    /// The progress `x/d_m` at time `time_s` \[s\] after flying `distance_m` \[m\] through the
     /// air since the start time (only the form the extent names is used); `0` before the
     /// start and for a non-positive or non-finite extent.
     pub fn progress(&self, time_s: f64, distance_m: f64) -> f64 {
@@ -323,7 +323,7 @@ impl DiscreteGust {
         finite_or(p, 0.0).max(0.0)
     }
 
-    /// The gust velocity, NED [m/s], at time `time_s` [s] after `distance_m` [m] flown
+    /// The gust velocity, NED [m/s], at time `time_s` \[s\] after `distance_m` \[m\] flown
     /// through the air since the start.
     pub fn wind_ned_mps(&self, time_s: f64, distance_m: f64) -> Vector3<f64> {
         finite_vector(&self.amplitude_ned_mps)
@@ -407,12 +407,12 @@ fn interpolate<const N: usize>(xs: &[f64; N], ys: &[f64; N], x: f64) -> f64 {
 pub struct DrydenScales {
     /// RMS intensities `(σ_u, σ_v, σ_w)` [m/s].
     pub sigma_mps: Vector3<f64>,
-    /// Scale lengths `(L_u, L_v, L_w)` [m].
+    /// Scale lengths `(L_u, L_v, L_w)` \[m\].
     pub length_m: Vector3<f64>,
 }
 
 impl DrydenScales {
-    /// MIL-F-8785C scales at height `altitude_m` [m] above the ground (module header).
+    /// MIL-F-8785C scales at height `altitude_m` \[m\] above the ground (module header).
     pub fn mil_f_8785c(altitude_m: f64, severity: TurbulenceSeverity) -> Self {
         let h_ft = finite_or(altitude_m / FOOT_M, 0.0).max(10.0);
         if h_ft <= 1000.0 {
@@ -461,7 +461,7 @@ pub enum TurbulenceIntensity {
 }
 
 impl TurbulenceIntensity {
-    /// The scales at height `altitude_m` [m].
+    /// The scales at height `altitude_m` \[m\].
     pub fn scales(&self, altitude_m: f64) -> DrydenScales {
         match self {
             Self::Mil8785c(s) => DrydenScales::mil_f_8785c(altitude_m, *s),
@@ -475,16 +475,16 @@ impl TurbulenceIntensity {
 pub struct DrydenParams {
     /// Intensities and scale lengths.
     pub intensity: TurbulenceIntensity,
-    /// Wingspan `b` for the rotary gusts [m]; `0` switches them off.
+    /// Wingspan `b` for the rotary gusts \[m\]; `0` switches them off.
     pub wingspan_m: f64,
     /// Airspeed floor of the filters [m/s] (invalid values: [`DEFAULT_MIN_AIRSPEED_MPS`]).
     pub min_airspeed_mps: f64,
-    /// Azimuth of the `u_g` axis when the mean wind is calm [rad] (0 = north).
+    /// Azimuth of the `u_g` axis when the mean wind is calm \[rad\] (0 = north).
     pub calm_heading_rad: f64,
 }
 
 impl DrydenParams {
-    /// MIL-F-8785C turbulence of `severity` for an aircraft of span `wingspan_m` [m], with
+    /// MIL-F-8785C turbulence of `severity` for an aircraft of span `wingspan_m` \[m\], with
     /// the default airspeed floor and a north calm heading.
     pub fn mil_f_8785c(severity: TurbulenceSeverity, wingspan_m: f64) -> Self {
         Self {
@@ -611,7 +611,7 @@ impl DrydenTurbulence {
         finite_or(airspeed_mps, floor).max(floor)
     }
 
-    /// Advances the turbulence by `dt_s` [s] at height `altitude_m` [m] and airspeed
+    /// Advances the turbulence by `dt_s` \[s\] at height `altitude_m` \[m\] and airspeed
     /// `airspeed_mps` [m/s] (module header). `dt_s ≤ 0` or non-finite: no change.
     pub fn step(&mut self, dt_s: f64, altitude_m: f64, airspeed_mps: f64) {
         if dt_s.is_nan() || dt_s <= 0.0 {
@@ -799,7 +799,7 @@ impl WindField {
         Err(gust)
     }
 
-    /// The mean wind (steady plus shear) at height `altitude_m` [m], NED [m/s].
+    /// The mean wind (steady plus shear) at height `altitude_m` \[m\], NED [m/s].
     pub fn mean_wind_ned_mps(&self, altitude_m: f64) -> Vector3<f64> {
         let shear = self
             .shear
@@ -807,8 +807,8 @@ impl WindField {
         finite_vector(&self.steady_ned_mps) + shear
     }
 
-    /// Advances the field over the step ending at `time_s` [s] of length `dt_s` [s], at the
-    /// position `pos_ned_m` [m], height `altitude_m` [m] and airspeed `airspeed_mps` [m/s],
+    /// Advances the field over the step ending at `time_s` \[s\] of length `dt_s` \[s\], at the
+    /// position `pos_ned_m` \[m\], height `altitude_m` \[m\] and airspeed `airspeed_mps` [m/s],
     /// and evaluates the wind at `time_s`. The turbulence and the gusts' flown distance
     /// advance only for a positive finite `dt_s`; the mean wind and duration gusts are
     /// re-evaluated in any case (so a zero step evaluates the field without advancing it).

@@ -25,7 +25,7 @@
 //! ground reached 0), `crashed` (diverged or ground contact), each criterion's pass/fail and
 //! margin, and the worst altitude deviation `max_t |h(t) − h(0)|` over the samples flown.
 //!
-//! [`run_campaign`] flies the runs on all cores (rayon); [`run_one`] flies one, and is what
+//! [`run_campaign`] flies the runs on all cores (rayon); [`Campaign::run_one`] flies one, and is what
 //! the Python layer fans out over a Dask cluster: the records are the same wherever a run
 //! is flown. [`Campaign::replay`] flies one run again with a log, figure and summary
 //! (`tiltsim campaign … --replay K`), to look at a run the table flags.

@@ -37,7 +37,7 @@ pub struct CampaignArgs {
     /// Fraction of the runs that lose a random rotor.
     #[arg(long = "rotor-failure-fraction", default_value_t = 0.25)]
     pub rotor_failure_fraction: f64,
-    /// Failure-time window [s], as FROM,TO (default: the middle half of the run).
+    /// Failure-time window \[s\], as FROM,TO (default: the middle half of the run).
     #[arg(
         long = "failure-window",
         value_delimiter = ',',
@@ -48,7 +48,7 @@ pub struct CampaignArgs {
     /// Add Dryden turbulence (light, moderate, severe) when the scenario has none.
     #[arg(long)]
     pub turbulence: Option<String>,
-    /// Simulated time of each run [s] (default: the scenario's).
+    /// Simulated time of each run \[s\] (default: the scenario's).
     #[arg(long = "duration")]
     pub duration_s: Option<f64>,
     /// Output directory; the tables go to `<out>/<stem>/`.

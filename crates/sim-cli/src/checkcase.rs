@@ -59,7 +59,7 @@ use std::path::{Path, PathBuf};
 pub struct IntegratorFile {
     /// `"rk4"` or `"dopri5"`.
     pub method: String,
-    /// Fixed step (rk4) or initial step (dopri5) [s].
+    /// Fixed step (rk4) or initial step (dopri5) \[s\].
     pub step_s: f64,
     /// Relative tolerance (dopri5).
     pub rtol: Option<f64>,
@@ -73,7 +73,7 @@ pub struct IntegratorFile {
 pub struct EarthFile {
     /// `"wgs84"` or `"flat"`.
     pub model: String,
-    /// WGS-84 semi-major axis [m].
+    /// WGS-84 semi-major axis \[m\].
     pub semi_major_axis_m: Option<f64>,
     /// WGS-84 inverse flattening [-].
     pub inverse_flattening: Option<f64>,
@@ -87,9 +87,9 @@ pub struct EarthFile {
     pub gravity_mps2: Option<f64>,
     /// Flat Earth: gravity falls with the inverse square of the distance from the centre.
     pub inverse_square: Option<bool>,
-    /// Flat Earth: origin latitude [deg].
+    /// Flat Earth: origin latitude \[deg\].
     pub origin_latitude_deg: Option<f64>,
-    /// Flat Earth: origin longitude [deg].
+    /// Flat Earth: origin longitude \[deg\].
     pub origin_longitude_deg: Option<f64>,
 }
 
@@ -97,7 +97,7 @@ pub struct EarthFile {
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct AtmosphereFile {
-    /// Offset added to the standard temperature [K].
+    /// Offset added to the standard temperature \[K\].
     #[serde(default)]
     pub temperature_offset_k: f64,
 }
@@ -106,16 +106,16 @@ pub struct AtmosphereFile {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct InitialFile {
-    /// Geodetic latitude [deg].
+    /// Geodetic latitude \[deg\].
     pub latitude_deg: f64,
-    /// Longitude [deg].
+    /// Longitude \[deg\].
     pub longitude_deg: f64,
-    /// Height above the ellipsoid [m].
+    /// Height above the ellipsoid \[m\].
     pub altitude_m: f64,
     /// Earth-relative velocity, north/east/down [m/s].
     #[serde(default)]
     pub velocity_ned_mps: [f64; 3],
-    /// Roll, pitch, yaw relative to local NED [deg].
+    /// Roll, pitch, yaw relative to local NED \[deg\].
     #[serde(default)]
     pub euler_deg: [f64; 3],
     /// Body rate relative to inertial space, body axes [deg/s].
@@ -135,9 +135,9 @@ pub struct CaseFile {
     pub description: String,
     /// The vehicle file, relative to this file.
     pub vehicle: String,
-    /// Flight time [s].
+    /// Flight time \[s\].
     pub duration_s: f64,
-    /// Interval between trajectory rows [s].
+    /// Interval between trajectory rows \[s\].
     pub output_interval_s: f64,
     /// Reference trajectories (CSV), relative to this file.
     #[serde(default)]
@@ -156,9 +156,9 @@ pub struct CaseFile {
 /// How a case is integrated.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Method {
-    /// Fixed-step RK4 with this step [s].
+    /// Fixed-step RK4 with this step \[s\].
     Rk4(f64),
-    /// Adaptive Dormand–Prince with these settings and initial step [s].
+    /// Adaptive Dormand–Prince with these settings and initial step \[s\].
     Dopri5(Dopri5, f64),
 }
 
@@ -177,9 +177,9 @@ pub struct CheckCase {
     pub env: Environment,
     /// Initial state.
     pub initial: RigidBodyState,
-    /// Flight time [s].
+    /// Flight time \[s\].
     pub duration_s: f64,
-    /// Output interval [s].
+    /// Output interval \[s\].
     pub output_interval_s: f64,
     /// Integration method.
     pub method: Method,

@@ -21,7 +21,7 @@ pub struct CaseReport {
     pub trajectory: Trajectory,
     /// The comparison with the reference tools (empty without references).
     pub comparison: Comparison,
-    /// Wall time of the flight alone [s].
+    /// Wall time of the flight alone \[s\].
     pub run_seconds: f64,
     /// Files written.
     pub written: Vec<PathBuf>,

@@ -92,7 +92,7 @@ pub struct Mode {
     pub natural_frequency_radps: f64,
     /// Damping ratio −σ/|λ| [-] (1 for a stable real root, −1 for an unstable one).
     pub damping_ratio: f64,
-    /// Time constant −1/σ [s] (infinite for σ = 0; negative when unstable).
+    /// Time constant −1/σ \[s\] (infinite for σ = 0; negative when unstable).
     pub time_constant_s: f64,
     /// Dominant states, largest first, with their scaled eigenvector magnitudes.
     pub dominant: Vec<(String, f64)>,

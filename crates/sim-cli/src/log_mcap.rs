@@ -19,7 +19,7 @@
 //!   `/controller` `tiltsim.Controller`, `/pilot` `tiltsim.Pilot`, `/events`
 //!   `tiltsim.Event`, `/tf` `foxglove.FrameTransform`, `/pose` `foxglove.PoseInFrame`,
 //!   plus any declared with [`LogOptions::channel`]. Every tiltsim message carries
-//!   `time_s`, the simulation time [s]. The schemas list every field with its unit.
+//!   `time_s`, the simulation time \[s\]. The schemas list every field with its unit.
 //! - **Messages**: log time = publish time = simulation time in integer nanoseconds
 //!   (rounded); sequence numbers count per channel from 0. Non-finite numbers are written
 //!   as JSON `null` (JSON has no NaN).
@@ -113,7 +113,7 @@ quaternion {x,y,z,w}: p_world = (E, N, -D), q_world_base = q_T * q_nb * q_F with
 /// The aircraft state at one instant (`/state`). Frames and units in the field names.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct StateRecord {
-    /// Position of the reference point, NED [m].
+    /// Position of the reference point, NED \[m\].
     pub pos_ned_m: [f64; 3],
     /// Velocity relative to the Earth, NED axes [m/s].
     pub v_ned_mps: [f64; 3],
@@ -121,26 +121,26 @@ pub struct StateRecord {
     pub v_b_mps: [f64; 3],
     /// Attitude quaternion `q_nb` (w, x, y, z): rotates body vectors into NED.
     pub q_nb: [f64; 4],
-    /// Roll φ (3-2-1 Euler) [rad].
+    /// Roll φ (3-2-1 Euler) \[rad\].
     pub roll_rad: f64,
-    /// Pitch θ [rad].
+    /// Pitch θ \[rad\].
     pub pitch_rad: f64,
-    /// Yaw ψ [rad].
+    /// Yaw ψ \[rad\].
     pub yaw_rad: f64,
     /// Body rates relative to inertial space, body axes [rad/s].
     pub omega_b_radps: [f64; 3],
     /// Rotor speeds, one per rotor [rev/s].
     pub rotor_speed_revps: Vec<f64>,
-    /// Tilt angles, one per rotor (0 = thrust along +x, 90° = along -z) [rad].
+    /// Tilt angles, one per rotor (0 = thrust along +x, 90° = along -z) \[rad\].
     pub tilt_rad: Vec<f64>,
-    /// Control-surface positions, one per surface [rad].
+    /// Control-surface positions, one per surface \[rad\].
     pub surface_rad: Vec<f64>,
 }
 
 /// A force and a moment in body axes.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct Wrench {
-    /// Force, body axes [N].
+    /// Force, body axes \[N\].
     pub force_b_n: [f64; 3],
     /// Moment about the reference point, body axes [N·m].
     pub moment_b_nm: [f64; 3],
@@ -179,13 +179,13 @@ pub struct ActuatorsRecord {
     pub rotor_speed_cmd_revps: Vec<f64>,
     /// Rotor speeds [rev/s].
     pub rotor_speed_revps: Vec<f64>,
-    /// Tilt commands [rad].
+    /// Tilt commands \[rad\].
     pub tilt_cmd_rad: Vec<f64>,
-    /// Tilt angles [rad].
+    /// Tilt angles \[rad\].
     pub tilt_rad: Vec<f64>,
-    /// Surface deflection commands [rad].
+    /// Surface deflection commands \[rad\].
     pub surface_cmd_rad: Vec<f64>,
-    /// Surface positions [rad].
+    /// Surface positions \[rad\].
     pub surface_rad: Vec<f64>,
 }
 
@@ -196,11 +196,11 @@ pub struct SensorsRecord {
     pub accel_b_mps2: [f64; 3],
     /// Gyroscope: body rates, body axes [rad/s].
     pub gyro_b_radps: [f64; 3],
-    /// Barometric altitude [m].
+    /// Barometric altitude \[m\].
     pub baro_alt_m: f64,
     /// Indicated airspeed [m/s].
     pub airspeed_mps: f64,
-    /// GNSS position, NED [m].
+    /// GNSS position, NED \[m\].
     pub gnss_pos_ned_m: [f64; 3],
     /// GNSS velocity, NED [m/s].
     pub gnss_vel_ned_mps: [f64; 3],
@@ -301,9 +301,9 @@ pub struct LogSummary {
     pub chunks: u32,
     /// Metadata records.
     pub metadata_records: u32,
-    /// Size of the finished file [bytes].
+    /// Size of the finished file \[bytes\].
     pub bytes: u64,
-    /// Log time of the first and the last message [s] (`None` without messages).
+    /// Log time of the first and the last message \[s\] (`None` without messages).
     pub time_span_s: Option<(f64, f64)>,
 }
 
@@ -342,7 +342,7 @@ impl LogOptions {
         Self::default()
     }
 
-    /// Closes a chunk before a message at least this much simulated time [s] after the
+    /// Closes a chunk before a message at least this much simulated time \[s\] after the
     /// chunk's first message (positive, finite; default 0.5).
     pub fn chunk_period_s(mut self, period_s: f64) -> Self {
         self.chunk_period_s = period_s;

@@ -25,7 +25,7 @@
 //!   command \[rad\].
 //!
 //! The tilt is not an input: it follows the transition schedule and is the scheduling
-//! parameter ρ (as [S] holds the tilt rate at π/(2·45) ± ε). Lateral states, yaw and
+//! parameter ρ (as \[S\] holds the tilt rate at π/(2·45) ± ε). Lateral states, yaw and
 //! the lateral surfaces are left out (they stay at their trim in symmetric flight).
 //!
 //! With `T` the embedding of a reduced coordinate into the full linear state (a group's

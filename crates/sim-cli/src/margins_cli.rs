@@ -25,7 +25,7 @@ pub struct MarginsArgs {
     /// and wind are flown; their commands should be none).
     #[arg(required = true)]
     pub files: Vec<PathBuf>,
-    /// Break points: roll, pitch, yaw (moment requests) and rotor<N> (speed commands).
+    /// Break points: roll, pitch, yaw (moment requests) and `rotor<N>` (speed commands).
     #[arg(long, value_delimiter = ',', default_value = "roll,pitch,yaw,rotor1")]
     pub at: Vec<String>,
     /// Output directory; each scenario writes into `<out>/<stem>/`.

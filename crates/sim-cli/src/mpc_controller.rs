@@ -15,7 +15,7 @@
 //! 3. The reference: speed `V_ref` from `autopilot.speed_mps` (else the corridor speed
 //!    at ρ) along the trim's flight path, `u_ref = u₀ + (V_ref − V₀) cos α₀`,
 //!    `w_ref = w₀ + (V_ref − V₀) sin α₀`; pitch θ₀(ρ); `q = 0`; and the vertical-speed
-//!    law of [S] `v_z = −k_h ΔH` (k_h = 0.3 /s) as the output
+//!    law of \[S\] `v_z = −k_h ΔH` (k_h = 0.3 /s) as the output
 //!    `y_vz = ḣ + k_h (h − h_ref)` weighted to zero, with the linearized
 //!    `ḣ = sin θ₀ ũ − cos θ₀ w̃ + (u₀ cos θ₀ + w₀ sin θ₀) θ̃`; `h_ref` from
 //!    `autopilot.altitude_m`, else the altitude at engagement, plus the integral of the
@@ -23,7 +23,7 @@
 //!    the bias of the interpolated equilibria.
 //! 4. The condensed QP over the horizon ([`crate::mpc`]) with the input bounds (rotor
 //!    speeds within the motors' limits, the pitch surface within
-//!    `±pitch_surface_limit_rad`, 0.1 rad as in [S]) and rate bounds; its first input is
+//!    `±pitch_surface_limit_rad`, 0.1 rad as in \[S\]) and rate bounds; its first input is
 //!    applied. The terminal weight is the discrete Riccati solution of each grid model
 //!    ([`crate::discrete::dare`]), interpolated like the model: with a 5-step horizon
 //!    of 1 ms the QP then equals the infinite-horizon LQ law wherever no bound is

@@ -34,18 +34,18 @@ pub mod bode;
 pub mod envelope;
 mod typeset;
 
-/// The name of the time column every plotted trajectory must have [s].
+/// The name of the time column every plotted trajectory must have \[s\].
 pub const TIME_COLUMN: &str = "time";
 
-/// Altitude above mean sea level [m] (aircraft runs).
+/// Altitude above mean sea level \[m\] (aircraft runs).
 pub const ALTITUDE_COLUMN: &str = "altitude_m";
 /// True airspeed [m/s] (aircraft runs).
 pub const AIRSPEED_COLUMN: &str = "airspeed_mps";
-/// Roll angle [deg] (aircraft runs).
+/// Roll angle \[deg\] (aircraft runs).
 pub const ROLL_COLUMN: &str = "roll_deg";
-/// Pitch angle [deg] (aircraft runs).
+/// Pitch angle \[deg\] (aircraft runs).
 pub const PITCH_COLUMN: &str = "pitch_deg";
-/// Yaw (heading) angle [deg] (aircraft runs).
+/// Yaw (heading) angle \[deg\] (aircraft runs).
 pub const YAW_COLUMN: &str = "yaw_deg";
 
 // The per-rotor and per-surface column names (aircraft runs) are the run signals'.
@@ -183,16 +183,16 @@ impl Panel {
 pub struct FigureSpec {
     /// The panels, top first.
     pub panels: Vec<Panel>,
-    /// Image width [px] (SVG user units and PNG pixels alike).
+    /// Image width \[px\] (SVG user units and PNG pixels alike).
     pub width: u32,
-    /// Height of each panel [px]; a panel whose legend needs more is made taller.
+    /// Height of each panel \[px\]; a panel whose legend needs more is made taller.
     pub panel_height: u32,
 }
 
 impl FigureSpec {
-    /// Default image width [px].
+    /// Default image width \[px\].
     pub const DEFAULT_WIDTH: u32 = 1280;
-    /// Default panel height [px].
+    /// Default panel height \[px\].
     pub const DEFAULT_PANEL_HEIGHT: u32 = 250;
 
     /// A figure of these panels at the default size.
@@ -205,7 +205,7 @@ impl FigureSpec {
     }
 
     /// The default figure of an aircraft run with `rotor_count` rotors and
-    /// `surface_count` control surfaces. It reads these columns (besides `time` [s]):
+    /// `surface_count` control surfaces. It reads these columns (besides `time` \[s\]):
     ///
     /// | panel | columns | unit |
     /// | --- | --- | --- |

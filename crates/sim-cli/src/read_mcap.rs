@@ -33,7 +33,7 @@ pub struct ChannelData {
     pub schema_encoding: String,
     /// Its message encoding (`json` for tiltsim logs).
     pub message_encoding: String,
-    /// Log time of each message [s].
+    /// Log time of each message \[s\].
     pub time: Vec<f64>,
     /// Numeric fields by flattened name, one entry per message.
     pub fields: BTreeMap<String, Vec<f64>>,
@@ -157,7 +157,7 @@ fn flatten<'a>(v: &'a Value, name: &mut String, out: &mut dyn FnMut(&str, Leaf<'
 /// How reading a log ended.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct ReadStatus {
-    /// The file's size [bytes].
+    /// The file's size \[bytes\].
     pub bytes: u64,
     /// The data section ended properly (a data-end record was read).
     pub data_end: bool,

@@ -22,7 +22,7 @@ pub struct ColumnComparison {
     pub tools: usize,
     /// Our largest deviation from the tools' median.
     pub max_error: f64,
-    /// Time of the largest deviation [s].
+    /// Time of the largest deviation \[s\].
     pub max_error_time_s: f64,
     /// The largest spread between the tools.
     pub tool_spread: f64,

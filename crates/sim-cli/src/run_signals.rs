@@ -24,7 +24,7 @@ use fdm_core::Vector3;
 
 const DEG: f64 = std::f64::consts::PI / 180.0;
 
-/// The tilt angle of rotor `i` (numbered from 1) [deg] (aircraft runs): `tilt_deg_<i>`.
+/// The tilt angle of rotor `i` (numbered from 1) \[deg\] (aircraft runs): `tilt_deg_<i>`.
 pub fn tilt_column(i: usize) -> String {
     format!("tilt_deg_{i}")
 }
@@ -34,7 +34,7 @@ pub fn rotor_speed_column(i: usize) -> String {
     format!("rotor_speed_revps_{i}")
 }
 
-/// The deflection of control surface `i` (numbered from 1) [deg] (aircraft runs):
+/// The deflection of control surface `i` (numbered from 1) \[deg\] (aircraft runs):
 /// `surface_deg_<i>`.
 pub fn surface_column(i: usize) -> String {
     format!("surface_deg_{i}")

@@ -86,11 +86,11 @@ pub struct TruthSample {
     pub q_nb: Quaternion,
     /// True airspeed [m/s].
     pub airspeed_mps: f64,
-    /// Altitude [m].
+    /// Altitude \[m\].
     pub altitude_m: f64,
-    /// Angle of attack [rad].
+    /// Angle of attack \[rad\].
     pub alpha_rad: f64,
-    /// Position, NED [m].
+    /// Position, NED \[m\].
     pub pos_ned_m: Vector3<f64>,
     /// Earth-relative velocity, NED [m/s].
     pub v_ned_mps: Vector3<f64>,
@@ -104,9 +104,9 @@ pub struct TruthSample {
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ImuConfig {
-    /// Sample rate [Hz].
+    /// Sample rate \[Hz\].
     pub rate_hz: f64,
-    /// Transport delay [samples].
+    /// Transport delay \[samples\].
     pub delay_samples: usize,
     /// Probability that a sample drops out [-].
     pub dropout_probability: f64,
@@ -126,14 +126,14 @@ pub struct ImuConfig {
     pub accel_random_walk_mps2_per_sqrt_s: [f64; 3],
     /// Specific-force quantization step [m/s²] (0: none).
     pub accel_quantization_mps2: f64,
-    /// Attitude noise variances, roll pitch yaw [rad²] (METHODS: 2.013, 9.682 ·10⁻⁶; yaw
+    /// Attitude noise variances, roll pitch yaw \[rad²\] (METHODS: 2.013, 9.682 ·10⁻⁶; yaw
     /// taken equal to pitch).
     pub attitude_noise_variance_rad2: [f64; 3],
-    /// Attitude biases [rad].
+    /// Attitude biases \[rad\].
     pub attitude_bias_rad: [f64; 3],
     /// Attitude random-walk densities [rad/√s].
     pub attitude_random_walk_rad_per_sqrt_s: [f64; 3],
-    /// Attitude quantization step [rad] (0: none).
+    /// Attitude quantization step \[rad\] (0: none).
     pub attitude_quantization_rad: f64,
 }
 
@@ -163,9 +163,9 @@ impl Default for ImuConfig {
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PitotConfig {
-    /// Sample rate [Hz].
+    /// Sample rate \[Hz\].
     pub rate_hz: f64,
-    /// Transport delay [samples].
+    /// Transport delay \[samples\].
     pub delay_samples: usize,
     /// Probability that a sample drops out [-].
     pub dropout_probability: f64,
@@ -197,21 +197,21 @@ impl Default for PitotConfig {
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct BarometerConfig {
-    /// Sample rate [Hz].
+    /// Sample rate \[Hz\].
     pub rate_hz: f64,
-    /// Transport delay [samples].
+    /// Transport delay \[samples\].
     pub delay_samples: usize,
     /// Probability that a sample drops out [-].
     pub dropout_probability: f64,
-    /// Altitude noise variance [m²] (METHODS: 1.2015).
+    /// Altitude noise variance \[m²\] (METHODS: 1.2015).
     pub noise_variance_m2: f64,
-    /// Altitude bias [m].
+    /// Altitude bias \[m\].
     pub bias_m: f64,
     /// Random-walk drift density [m/√s] (METHODS' 2 mm/s read as 0.002 m/√s).
     pub random_walk_m_per_sqrt_s: f64,
     /// Deterministic drift rate [m/s], multiplied by the sample time.
     pub drift_rate_mps: f64,
-    /// Quantization step [m] (0: none).
+    /// Quantization step \[m\] (0: none).
     pub quantization_m: f64,
 }
 
@@ -234,19 +234,19 @@ impl Default for BarometerConfig {
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct AlphaVaneConfig {
-    /// Sample rate [Hz].
+    /// Sample rate \[Hz\].
     pub rate_hz: f64,
-    /// Transport delay [samples].
+    /// Transport delay \[samples\].
     pub delay_samples: usize,
     /// Probability that a sample drops out [-].
     pub dropout_probability: f64,
-    /// Noise variance [rad²] (METHODS: accuracy 0.004 rad as 1σ, 1.6·10⁻⁵ rad²).
+    /// Noise variance \[rad²\] (METHODS: accuracy 0.004 rad as 1σ, 1.6·10⁻⁵ rad²).
     pub noise_variance_rad2: f64,
-    /// Bias [rad].
+    /// Bias \[rad\].
     pub bias_rad: f64,
     /// Random-walk density [rad/√s].
     pub random_walk_rad_per_sqrt_s: f64,
-    /// Quantization step [rad] (0: none).
+    /// Quantization step \[rad\] (0: none).
     pub quantization_rad: f64,
     /// True airspeed below which the vane does not align and reads invalid [m/s]
     /// (METHODS: 11).
@@ -272,19 +272,19 @@ impl Default for AlphaVaneConfig {
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct GpsConfig {
-    /// Sample rate [Hz].
+    /// Sample rate \[Hz\].
     pub rate_hz: f64,
-    /// Transport delay [samples].
+    /// Transport delay \[samples\].
     pub delay_samples: usize,
     /// Probability that a sample drops out [-].
     pub dropout_probability: f64,
-    /// Position noise variances, N E D [m²].
+    /// Position noise variances, N E D \[m²\].
     pub position_noise_variance_m2: [f64; 3],
-    /// Position biases [m].
+    /// Position biases \[m\].
     pub position_bias_m: [f64; 3],
     /// Position random-walk densities [m/√s].
     pub position_random_walk_m_per_sqrt_s: [f64; 3],
-    /// Position quantization step [m] (0: none).
+    /// Position quantization step \[m\] (0: none).
     pub position_quantization_m: f64,
     /// Velocity noise variances, N E D [m²/s²].
     pub velocity_noise_variance_m2ps2: [f64; 3],
@@ -540,9 +540,9 @@ pub struct Reading<T> {
     pub valid: bool,
     /// Whether the sensor delivered this reading in the current [`SensorSuite::sample`].
     pub fresh: bool,
-    /// When the reading was delivered [s] (`NaN` before the first delivery).
+    /// When the reading was delivered \[s\] (`NaN` before the first delivery).
     pub sample_time_s: f64,
-    /// When the truth it shows was sampled [s]: the delivery time less the transport
+    /// When the truth it shows was sampled \[s\]: the delivery time less the transport
     /// delay (`NaN` before the first delivery).
     pub truth_time_s: f64,
 }
@@ -554,14 +554,14 @@ pub struct ImuReading {
     pub omega_b_radps: Vector3<f64>,
     /// Specific force, body axes [m/s²].
     pub specific_force_b_mps2: Vector3<f64>,
-    /// Attitude estimate, 3-2-1 Euler angles [rad].
+    /// Attitude estimate, 3-2-1 Euler angles \[rad\].
     pub euler: EulerAngles,
 }
 
 /// What the GPS measures.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct GpsReading {
-    /// Position, NED [m].
+    /// Position, NED \[m\].
     pub pos_ned_m: Vector3<f64>,
     /// Velocity, NED [m/s].
     pub v_ned_mps: Vector3<f64>,
@@ -570,15 +570,15 @@ pub struct GpsReading {
 /// Everything the sensors show at one instant.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct SensorFrame {
-    /// The time of the [`SensorSuite::sample`] call [s].
+    /// The time of the [`SensorSuite::sample`] call \[s\].
     pub time_s: f64,
     /// The IMU.
     pub imu: Reading<ImuReading>,
     /// Pitot airspeed [m/s].
     pub airspeed_mps: Reading<f64>,
-    /// Barometric altitude [m].
+    /// Barometric altitude \[m\].
     pub baro_altitude_m: Reading<f64>,
-    /// α vane [rad].
+    /// α vane \[rad\].
     pub alpha_rad: Reading<f64>,
     /// GPS position and velocity.
     pub gps: Reading<GpsReading>,
@@ -614,23 +614,23 @@ pub enum Channel {
     SpecificForceY,
     /// IMU specific force z [m/s²].
     SpecificForceZ,
-    /// IMU roll [rad].
+    /// IMU roll \[rad\].
     Roll,
-    /// IMU pitch [rad].
+    /// IMU pitch \[rad\].
     Pitch,
-    /// IMU yaw [rad].
+    /// IMU yaw \[rad\].
     Yaw,
     /// Pitot airspeed [m/s].
     Airspeed,
-    /// Barometric altitude [m].
+    /// Barometric altitude \[m\].
     BaroAltitude,
-    /// α vane [rad].
+    /// α vane \[rad\].
     Alpha,
-    /// GPS position north [m].
+    /// GPS position north \[m\].
     PositionNorth,
-    /// GPS position east [m].
+    /// GPS position east \[m\].
     PositionEast,
-    /// GPS position down [m].
+    /// GPS position down \[m\].
     PositionDown,
     /// GPS velocity north [m/s].
     VelocityNorth,
@@ -1058,7 +1058,7 @@ impl SensorSuite {
         Ok(suite)
     }
 
-    /// Whether any sensor would take a sample at `time_s` [s] (so that the caller can
+    /// Whether any sensor would take a sample at `time_s` \[s\] (so that the caller can
     /// skip computing the truth when none would).
     pub fn any_due(&self, time_s: f64) -> bool {
         time_s.is_finite()
@@ -1069,7 +1069,7 @@ impl SensorSuite {
                 || self.gps.due(time_s))
     }
 
-    /// Samples every sensor that is due at `time_s` [s] from `truth`; returns the frame
+    /// Samples every sensor that is due at `time_s` \[s\] from `truth`; returns the frame
     /// when at least one delivered a reading (its `fresh` flag set), `None` otherwise.
     /// Call at least as often as the fastest sensor: a sensor samples at most once per
     /// call (the next grid point after `time_s` is then its next sample). Times that do

@@ -4,7 +4,7 @@
 //! reduction of each linear model to the table's states.
 //!
 //! Table states: `u, v, w, p, q, r, φ, θ, ψ`, then the rotor speeds [rev/s] and the surface
-//! positions [rad]; inputs: the rotor speed commands [rev/s] and the surface commands [rad].
+//! positions \[rad\]; inputs: the rotor speed commands [rev/s] and the surface commands \[rad\].
 //! The scheduling states are not table states (quasi-LPV, METHODS §4.1): the derivatives
 //! with respect to the NED position (altitude) and the tilt angles are dropped, and their
 //! effect enters through the trim tables; the derivatives with respect to `u` and `w` are
@@ -39,18 +39,18 @@ const DEG: f64 = std::f64::consts::PI / 180.0;
 pub struct BuildSpec {
     /// Airspeeds [m/s], increasing.
     pub speeds_mps: Vec<f64>,
-    /// Tilts of the tilting rotors [deg], increasing.
+    /// Tilts of the tilting rotors \[deg\], increasing.
     pub tilts_deg: Vec<f64>,
-    /// Altitudes [m], increasing.
+    /// Altitudes \[m\], increasing.
     pub altitudes_m: Vec<f64>,
 }
 
 /// A grid point whose model was copied from a neighbour.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ClippedPoint {
-    /// Altitude [m].
+    /// Altitude \[m\].
     pub altitude_m: f64,
-    /// Tilt [deg].
+    /// Tilt \[deg\].
     pub tilt_deg: f64,
     /// Airspeed [m/s].
     pub speed_mps: f64,

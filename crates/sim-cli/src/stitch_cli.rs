@@ -65,10 +65,10 @@ pub struct BuildArgs {
         default_value = "0,5,10,15,20,25,30,35,40"
     )]
     pub speeds: Vec<f64>,
-    /// Tilts [deg], comma-separated, increasing.
+    /// Tilts \[deg\], comma-separated, increasing.
     #[arg(long, value_delimiter = ',', default_value = "0,45,90")]
     pub tilts: Vec<f64>,
-    /// Altitudes [m], comma-separated, increasing.
+    /// Altitudes \[m\], comma-separated, increasing.
     #[arg(long, value_delimiter = ',', default_value = "0")]
     pub altitudes: Vec<f64>,
 }

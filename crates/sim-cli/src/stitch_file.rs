@@ -40,7 +40,7 @@ pub struct TableData {
     pub inputs: Vec<(String, String)>,
     /// Output names and units (empty: no C, D).
     pub outputs: Vec<(String, String)>,
-    /// Whole-vehicle mass [kg].
+    /// Whole-vehicle mass \[kg\].
     pub mass_kg: f64,
     /// Jxx, Jyy, Jzz, Jxy, Jxz, Jyz [kg m²].
     pub inertia_kgm2: [f64; 6],

@@ -1,8 +1,8 @@
 //! The states and inputs of a stitched-model table built for an aircraft, and where each
 //! sits in the nonlinear model's linearization ([`fdm_core::linearize`]): the rigid-body
 //! states `u, v, w, p, q, r, φ, θ, ψ` ([`RIGID_NAMES`]), then the speeds of the rotors in
-//! use [rev/s] and the surface positions [rad]; the inputs are the rotor speed commands
-//! [rev/s] and the surface commands [rad]. The builder ([`crate::stitch_build`]) fills
+//! use [rev/s] and the surface positions \[rad\]; the inputs are the rotor speed commands
+//! [rev/s] and the surface commands \[rad\]. The builder ([`crate::stitch_build`]) fills
 //! tables in this order and a scenario's stitched plant ([`crate::scenario_file`]) checks
 //! a table's names against it.
 use crate::aircraft_file::Aircraft;

@@ -45,22 +45,22 @@ pub struct TrimOptions {
     /// Vertical acceleration of a vertical climb [m/s²], positive up.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub accel: f64,
-    /// Tilt of the tilting rotors [deg], or "free" (an unknown).
+    /// Tilt of the tilting rotors \[deg\], or "free" (an unknown).
     #[arg(long = "tilt-deg")]
     pub tilt_deg: Option<String>,
     /// Turn rate [deg/s] (turn preset).
     #[arg(long = "turn-rate", allow_negative_numbers = true)]
     pub turn_rate: Option<f64>,
-    /// Bank angle [deg] (turn preset, instead of --turn-rate).
+    /// Bank angle \[deg\] (turn preset, instead of --turn-rate).
     #[arg(long = "bank-deg", allow_negative_numbers = true)]
     pub bank_deg: Option<f64>,
-    /// Altitude [m].
+    /// Altitude \[m\].
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub altitude: f64,
     /// Failed rotor, numbered from 1 as in `tiltsim aircraft` (repeatable); held stopped.
     #[arg(long = "fail-rotor", num_args = 1..)]
     pub fail_rotor: Vec<usize>,
-    /// Pitch limit of forward-flight presets [deg].
+    /// Pitch limit of forward-flight presets \[deg\].
     #[arg(long = "max-pitch-deg", default_value_t = DEFAULT_MAX_PITCH_RAD / DEG)]
     pub max_pitch_deg: f64,
 }
@@ -80,11 +80,11 @@ pub struct LinearizeArgs {
     #[command(flatten)]
     pub options: TrimOptions,
     /// States to keep, comma separated (default: the 12 rigid-body states), e.g.
-    /// u,w,q,theta or rotor_speed[0].
+    /// u,w,q,theta or rotor_speed\[0\].
     #[arg(long, value_delimiter = ',')]
     pub states: Vec<String>,
     /// Inputs to keep (default: every rotor speed, tilt and surface command), e.g.
-    /// rotor_speed_cmd[0],surface_cmd[2].
+    /// rotor_speed_cmd\[0\],surface_cmd\[2\].
     #[arg(long, value_delimiter = ',')]
     pub inputs: Vec<String>,
     /// Outputs for C and D (airspeed, alpha, beta, altitude, climb_rate, load_factor_x,
@@ -104,13 +104,13 @@ pub struct EnvelopeArgs {
     /// Airspeeds start:stop:step [m/s].
     #[arg(long, default_value = "0:30:1")]
     pub speeds: String,
-    /// Tilts start:stop:step [deg].
+    /// Tilts start:stop:step \[deg\].
     #[arg(long, default_value = "0:90:5")]
     pub tilts: String,
-    /// Altitude [m].
+    /// Altitude \[m\].
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub altitude: f64,
-    /// Pitch limit [deg].
+    /// Pitch limit \[deg\].
     #[arg(long = "max-pitch-deg", default_value_t = DEFAULT_MAX_PITCH_RAD / DEG)]
     pub max_pitch_deg: f64,
     /// Output directory for envelope.csv, envelope_speeds.csv, envelope.svg, envelope.png.

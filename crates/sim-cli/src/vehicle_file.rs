@@ -69,12 +69,12 @@ impl InertiaFile {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct AeroFile {
-    /// Reference area [m²].
+    /// Reference area \[m²\].
     pub reference_area_m2: f64,
-    /// Reference span [m].
+    /// Reference span \[m\].
     #[serde(default)]
     pub span_m: f64,
-    /// Reference chord [m].
+    /// Reference chord \[m\].
     #[serde(default)]
     pub chord_m: f64,
     /// Drag coefficient [-].
@@ -97,9 +97,9 @@ pub struct AeroFile {
 pub struct VehicleFile {
     /// Display name.
     pub name: String,
-    /// Mass [kg].
+    /// Mass \[kg\].
     pub mass_kg: f64,
-    /// CG from the reference point, body axes [m].
+    /// CG from the reference point, body axes \[m\].
     #[serde(default)]
     pub cg_m: [f64; 3],
     /// Inertia about the CG.
