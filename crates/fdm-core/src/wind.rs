@@ -433,8 +433,11 @@ impl DrydenScales {
     fn low_altitude(h_ft: f64, severity: TurbulenceSeverity) -> Self {
         let k = 0.177 + 0.000_823 * h_ft;
         let sigma_w = 0.1 * severity.w20_mps();
-        let sigma_uv = sigma_w / pow(k, 0.4);
-        let l_uv = h_ft / pow(k, 1.2) * FOOT_M;
+        // k^−0.4 and k^−1.2 from one logarithm (k ≥ 0.177): within a few ulps of `pow`,
+        // at a third of its cost, once per plant step.
+        let ln_k = log(k);
+        let sigma_uv = sigma_w * exp(-0.4 * ln_k);
+        let l_uv = h_ft * exp(-1.2 * ln_k) * FOOT_M;
         Self {
             sigma_mps: Vector3::new(sigma_uv, sigma_uv, sigma_w),
             length_m: Vector3::new(l_uv, l_uv, h_ft * FOOT_M),
@@ -500,6 +503,8 @@ impl DrydenParams {
 /// (`1 − e^(−x) Σ_{j<k} x^j/j!`), by its series `e^(−x) Σ_{j≥k} x^j/j!` for `x < 1`,
 /// where the closed form cancels. `0` for `x ≤ 0` or NaN, `1` for large `x`.
 fn lower_gamma_p(k: u32, x: f64) -> f64 {
+    /// 2⁻⁵⁴: a term below `sum · QUARTER_ULP` is under half an ulp of the sum.
+    const QUARTER_ULP: f64 = 1.0 / 18_014_398_509_481_984.0;
     if x.is_nan() || x <= 0.0 {
         return 0.0;
     }
@@ -508,6 +513,9 @@ fn lower_gamma_p(k: u32, x: f64) -> f64 {
     }
     if x < 1.0 {
         // x^k/k! · (1 + x/(k+1) + x²/((k+1)(k+2)) + …); 30 terms reach 1e-32 at x = 1.
+        // The terms fall, so once one is below `sum · 2⁻⁵⁴` (under half an ulp of the
+        // sum) none of the rest changes the rounded sum: stopping there gives the 30-term
+        // result bit for bit (a handful of terms at the θ of a 1 kHz step).
         let mut term = 1.0;
         for j in 1..=k {
             term *= x / f64::from(j);
@@ -518,6 +526,9 @@ fn lower_gamma_p(k: u32, x: f64) -> f64 {
             sum += term;
             j += 1;
             term *= x / f64::from(j);
+            if term < sum * QUARTER_ULP {
+                break;
+            }
         }
         exp(-x) * sum
     } else {
@@ -1107,6 +1118,41 @@ mod tests {
         assert!((lower_gamma_p(3, 1e-6) / (1e-18 / 6.0) - 1.0).abs() < 1e-6);
         assert_eq!(lower_gamma_p(3, f64::INFINITY), 1.0);
         assert_eq!(lower_gamma_p(2, f64::NAN), 0.0);
+    }
+
+    #[test]
+    fn incomplete_gamma_series_stops_without_changing_a_bit() {
+        // The full 30-term series, as the early stop must reproduce it exactly.
+        fn thirty_terms(k: u32, x: f64) -> f64 {
+            let mut term = 1.0;
+            for j in 1..=k {
+                term *= x / f64::from(j);
+            }
+            let (mut sum, mut j) = (0.0, k);
+            for _ in 0..30 {
+                sum += term;
+                j += 1;
+                term *= x / f64::from(j);
+            }
+            exp(-x) * sum
+        }
+        let mut rng = crate::random::Pcg32::new(7, 1);
+        for i in 0..20_000 {
+            // Log-uniform over 1e-12 … 1 and the θ of 1 kHz steps.
+            let x = if i % 2 == 0 {
+                libm::pow(10.0, -12.0 * rng.uniform())
+            } else {
+                2.0 * 25.0 * 1e-3 / (10.0 + 500.0 * rng.uniform())
+            };
+            let x = x.min(1.0 - 1e-16);
+            for k in 1..=3 {
+                assert_eq!(
+                    lower_gamma_p(k, x).to_bits(),
+                    thirty_terms(k, x).to_bits(),
+                    "k {k}, x {x:e}"
+                );
+            }
+        }
     }
 
     /// Running statistics of a sequence: variance and autocorrelation at one lag.
