@@ -28,6 +28,7 @@ struct Step {
     preferred_speed_revps: [f64; MAX_ENGINES],
     failed: [bool; ACTUATORS],
     excitation_nm: [f64; 3],
+    lateral_specific_force_mps2: f64,
 }
 
 #[derive(Debug, Arbitrary)]
@@ -78,6 +79,7 @@ fuzz_target!(|case: Case| {
             preferred_speed_revps: s.preferred_speed_revps,
             failed: s.failed,
             excitation_nm: s.excitation_nm,
+            lateral_specific_force_mps2: s.lateral_specific_force_mps2,
         };
         let out = lp.step(&input);
         let v = &p.vehicle;

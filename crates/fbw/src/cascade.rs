@@ -377,6 +377,7 @@ impl Cascade {
             preferred_speed_revps,
             failed: pilot.failed,
             excitation_nm: self.excitation_nm,
+            lateral_specific_force_mps2: s.specific_force_b_mps2[1],
         });
         let out = CascadeOutput {
             inner,

@@ -18,10 +18,24 @@
 //! ```
 //! `M_damp = ½ ρ V S (b² c_lp p, c̄² c_mq q, b² c_nr r) / 2` is the airframe's rate
 //! damping, plus the pitch stiffness `½ ρ V² S c̄ c_mα (α − α₀)` while an α measurement is
-//! valid (α₀ the first valid α after engagement); a fraction `k_d` of it is cancelled so that the designed rate dynamics hold
+//! valid (α₀ the first valid α after engagement), plus the weathercock moment
+//! `½ ρ V² S b c_nβ β̂`; a fraction `k_d` of it is cancelled so that the designed rate dynamics hold
 //! at every airspeed (the airspeed-scheduled damper of METHODS §3.3). The force request
 //! comes from the level above (the velocity level, or a thrust hold); the moments have
 //! priority through the allocator's virtual-control weights.
+//!
+//! # Side-slip estimate
+//! No side-slip vane: `β̂` integrates the lateral kinematics of the body axes,
+//!
+//! ```text
+//! β̂̇ = (f_y + g cos Θ sin Φ)/V − r cos α + p sin α − λ β̂
+//! ```
+//! (`f_y` the accelerometer's lateral specific force, `α` from the vane or 0), with a
+//! slow leak `λ` against accelerometer bias, above the airspeed where the surfaces are
+//! fully faded in; below it, or without a valid accelerometer or attitude, it decays at
+//! `λ`. Bounded to ±[`SIDESLIP_LIMIT_RAD`]. Without its cancellation a yaw-rate step in
+//! wing-borne flight builds side-slip as `−∫r dt` and the weathercock moment grows with
+//! it, a ramp the rate level follows only with a lag.
 //!
 //! # Anti-windup and fallbacks
 //! - a moment axis whose request the allocator could not meet (unachieved part above
@@ -39,18 +53,20 @@
 //! commands are finite and within the position limits (and the rate limits from the last
 //! command).
 use crate::allocation::{ActuatorLimits, Allocation, AllocationStatus, WlsAllocator, WlsSettings};
-use crate::attitude_level::{AttitudeLevel, AttitudeLevelParams};
+use crate::attitude_level::{AttitudeLevel, AttitudeLevelParams, GRAVITY_MPS2};
 use crate::effectiveness::{
     ActuatorVector, Effectiveness, OperatingPoint, VehicleModel, VirtualControls, ACTUATORS,
     MAX_ENGINES, MAX_SURFACES, SURFACE_OFFSET, TILT_OFFSET, VIRTUAL_CONTROLS,
 };
 use crate::error::{non_negative, positive};
 use crate::finite_or;
-use crate::math::Real;
+use crate::math::{cos, sin, sincos, Real};
 use crate::rate_level::{RateLevel, RateLevelParams, RateOutput};
 use crate::FbwError;
 use nalgebra::{SVector, Vector3};
 
+/// Bound of the side-slip estimate \[rad\].
+pub const SIDESLIP_LIMIT_RAD: Real = 0.5;
 /// Relative unachieved moment above which an axis counts as saturated.
 pub const SATURATION_FRACTION: Real = 0.05;
 /// Absolute unachieved moment above which an axis counts as saturated \[N·m\].
@@ -97,6 +113,11 @@ pub struct DampingParams {
     /// `∂c_m/∂α` \[1/rad\] (negative: statically stable); cancelled with the measured α
     /// against its value at engagement while the α measurement is valid.
     pub pitch_stiffness_per_rad: Real,
+    /// `∂c_n/∂β` of the whole vehicle \[1/rad\] (per span; positive: weathercock
+    /// stable); cancelled with the kinematic side-slip estimate (module header). 0: off.
+    pub yaw_stiffness_per_rad: Real,
+    /// Leak of the side-slip estimate \[1/s\] (≥ 0).
+    pub sideslip_leak_per_s: Real,
     /// Fraction cancelled (0 … 1).
     pub fraction: Real,
 }
@@ -157,6 +178,9 @@ pub struct InnerLoopInput {
     /// \[N·m\]: the loop-break point of frequency sweeps for stability margins. Zero in
     /// normal flight; a non-finite entry counts as zero.
     pub excitation_nm: [Real; 3],
+    /// Measured specific force along body y \[m/s²\] (accelerometer; NaN: none, the
+    /// side-slip estimate then decays).
+    pub lateral_specific_force_mps2: Real,
 }
 
 /// Status of one step.
@@ -195,6 +219,8 @@ pub struct InnerLoopOutput {
     pub attitude_ref_rad: [Real; 2],
     /// Status.
     pub status: InnerLoopStatus,
+    /// Side-slip estimate \[rad\] (module header).
+    pub sideslip_est_rad: Real,
 }
 
 /// The inner loops (module header).
@@ -208,6 +234,7 @@ pub struct InnerLoop {
     b: Effectiveness,
     moment_offset_nm: Vector3<Real>,
     alpha_trim_rad: Real,
+    sideslip_est_rad: Real,
     airspeed_mps: Real,
     saturated: [bool; 3],
     /// The last allocation stopped short of convergence.
@@ -325,6 +352,14 @@ impl InnerLoop {
                 reason: "fraction must lie in [0, 1] and coefficients be finite",
             });
         }
+        if !d.yaw_stiffness_per_rad.is_finite() {
+            return Err(FbwError::InvalidParameter {
+                parameter: "damping.yaw_stiffness_per_rad",
+                value: d.yaw_stiffness_per_rad,
+                reason: "must be finite",
+            });
+        }
+        non_negative("damping.sideslip_leak_per_s", d.sideslip_leak_per_s)?;
         let a = params.allocation;
         non_negative("allocation.motor_lag_s", a.motor_lag_s)?;
         let mut settings = WlsSettings::<VIRTUAL_CONTROLS, ACTUATORS>::uniform(a.gamma);
@@ -350,6 +385,7 @@ impl InnerLoop {
             b: Effectiveness::zeros(),
             moment_offset_nm: Vector3::zeros(),
             alpha_trim_rad: Real::NAN,
+            sideslip_est_rad: 0.0,
             airspeed_mps: 0.0,
             saturated: [false; 3],
             allocation_unconverged: false,
@@ -409,6 +445,7 @@ impl InnerLoop {
         self.saturated = [false; 3];
         self.allocation_unconverged = false;
         self.alpha_trim_rad = Real::NAN;
+        self.sideslip_est_rad = 0.0;
         self.allocator.reset();
         let v = self.virtual_controls(&self.limits.position);
         self.moment_offset_nm = Vector3::new(v[0], v[1], v[2]);
@@ -441,6 +478,33 @@ impl InnerLoop {
             airspeed_mps: v,
             surface_dynamic_pressure_pa: 0.5 * self.params.vehicle.density_kgpm3 * v2 * fade,
         }
+    }
+
+    /// The side-slip estimate, integrated from the lateral kinematics (module header)
+    /// while the airspeed is above the surfaces' fade-in and the accelerometer and
+    /// attitude are valid; otherwise decaying at the leak rate.
+    fn update_sideslip(&mut self, input: &InnerLoopInput, omega: &Vector3<Real>) {
+        let leak = self.params.damping.sideslip_leak_per_s;
+        let s = &self.params.surfaces;
+        let v = self.airspeed_mps;
+        let [phi, theta] = input.attitude_rad;
+        let f_y = input.lateral_specific_force_mps2;
+        let beta = self.sideslip_est_rad;
+        let next = if v > s.min_airspeed_mps + s.fade_width_mps
+            && v > 1.0
+            && f_y.is_finite()
+            && phi.is_finite()
+            && theta.is_finite()
+        {
+            let (sa, ca) = sincos(finite_or(input.alpha_rad, 0.0));
+            let beta_rate = (f_y + GRAVITY_MPS2 * cos(theta) * sin(phi)) / v - omega[2] * ca
+                + omega[0] * sa
+                - leak * beta;
+            beta + self.dt_s * beta_rate
+        } else {
+            beta * (1.0 - leak * self.dt_s).max(0.0)
+        };
+        self.sideslip_est_rad = finite_or(next, 0.0).clamp(-SIDESLIP_LIMIT_RAD, SIDESLIP_LIMIT_RAD);
     }
 
     /// One step (module header).
@@ -489,10 +553,6 @@ impl InnerLoop {
         };
         self.mode = input.mode;
 
-        // Cancel the airframe's rate damping.
-        let d = &self.params.damping;
-        let veh = &self.params.vehicle;
-        let q_v = 0.25 * veh.density_kgpm3 * self.airspeed_mps * veh.reference_area_m2;
         let w = Vector3::new(
             if rate.rate_valid[0] {
                 omega[0]
@@ -510,6 +570,11 @@ impl InnerLoop {
                 rate.rate_ref_radps[2]
             },
         );
+        self.update_sideslip(input, &w);
+        // Cancel the airframe's rate damping.
+        let d = &self.params.damping;
+        let veh = &self.params.vehicle;
+        let q_v = 0.25 * veh.density_kgpm3 * self.airspeed_mps * veh.reference_area_m2;
         let damping = Vector3::new(
             q_v * veh.span_m * veh.span_m * d.coefficients[0] * w[0],
             q_v * veh.chord_m * veh.chord_m * d.coefficients[1] * w[1],
@@ -528,13 +593,19 @@ impl InnerLoop {
                 * d.pitch_stiffness_per_rad
                 * (input.alpha_rad - self.alpha_trim_rad);
         }
+        let yaw_stiffness = 2.0
+            * q_v
+            * self.airspeed_mps
+            * veh.span_m
+            * d.yaw_stiffness_per_rad
+            * self.sideslip_est_rad;
         let excitation = Vector3::new(
             finite_or(input.excitation_nm[0], 0.0),
             finite_or(input.excitation_nm[1], 0.0),
             finite_or(input.excitation_nm[2], 0.0),
         );
         let moment = rate.moment_request_b_nm
-            - (damping + Vector3::new(0.0, stiffness, 0.0)) * d.fraction
+            - (damping + Vector3::new(0.0, stiffness, yaw_stiffness)) * d.fraction
             + self.moment_offset_nm
             + excitation;
 
@@ -623,6 +694,7 @@ impl InnerLoop {
                 airspeed_valid,
                 saturated,
             },
+            sideslip_est_rad: self.sideslip_est_rad,
         }
     }
 }

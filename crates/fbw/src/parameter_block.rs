@@ -233,7 +233,7 @@ walk_fields! {
         gamma, max_iterations, motor_lag_s,
     }
     SurfaceScheduleParams { pitot_noise_variance_m2ps2, min_airspeed_mps, fade_width_mps }
-    DampingParams { coefficients, pitch_stiffness_per_rad, fraction }
+    DampingParams { coefficients, pitch_stiffness_per_rad, yaw_stiffness_per_rad, sideslip_leak_per_s, fraction }
     VelocityLevelParams {
         mass_kg, gravity_mps2, airspeed_observer_radps, pitot_min_airspeed_mps,
         climb_observer_radps, airspeed_ref_time_constant_s, airspeed_accel_limit_mps2,

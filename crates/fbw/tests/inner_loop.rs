@@ -101,6 +101,8 @@ fn params() -> InnerLoopParams {
         damping: DampingParams {
             coefficients: [-0.5, -12.0, -0.1],
             pitch_stiffness_per_rad: -0.6,
+            yaw_stiffness_per_rad: 0.07,
+            sideslip_leak_per_s: 0.05,
             fraction: 0.8,
         },
     }
@@ -128,6 +130,7 @@ fn input(mode: InnerMode) -> InnerLoopInput {
         preferred_speed_revps: [f64::NAN; MAX_ENGINES],
         failed: [false; ACTUATORS],
         excitation_nm: [0.0; 3],
+        lateral_specific_force_mps2: 0.0,
     }
 }
 
@@ -180,6 +183,63 @@ fn a_roll_rate_command_asks_for_and_gets_a_positive_roll_moment() {
     check_limits(&p, &out);
 }
 
+#[test]
+fn the_sideslip_estimate_follows_a_flat_skid_and_its_weathercock_moment_is_cancelled() {
+    // Wings level, no side force, α = 0, a steady yaw rate r: β̇ = −r − λβ, so
+    // β(t) = −(r/λ)(1 − e^{−λt}), the closed form the estimate must follow.
+    let (dt, r, v, lambda) = (0.01, 0.2, 25.0, 0.05);
+    let p = params();
+    let mut off = p;
+    off.damping.yaw_stiffness_per_rad = 0.0;
+    let mut lp = InnerLoop::new(p, dt).unwrap();
+    let mut lp_off = InnerLoop::new(off, dt).unwrap();
+    for l in [&mut lp, &mut lp_off] {
+        l.reset(&hover_actuators(), &Vector3::zeros(), [0.0; 2], v);
+    }
+    let mut i = input(InnerMode::Rate);
+    i.airspeed_mps = v;
+    i.alpha_rad = 0.0;
+    i.omega_b_radps = Vector3::new(0.0, 0.0, r);
+    i.command = Vector3::new(0.0, 0.0, r);
+    for k in 1..=200 {
+        let out = lp.step(&i);
+        let out_off = lp_off.step(&i);
+        let t = k as f64 * dt;
+        let exact = -(r / lambda) * (1.0 - (-lambda * t).exp());
+        assert!(
+            (out.sideslip_est_rad - exact).abs() < 1e-3 * exact.abs(),
+            "t {t}: {} vs {exact}",
+            out.sideslip_est_rad
+        );
+        // The request differs by the weathercock moment ½ρV²S b c_nβ β̂ taken away
+        // (a fraction k_d of it), as long as the inputs are the same.
+        if k == 1 {
+            let q_s_b = 0.5
+                * p.vehicle.density_kgpm3
+                * v
+                * v
+                * p.vehicle.reference_area_m2
+                * p.vehicle.span_m;
+            let n_beta = q_s_b * p.damping.yaw_stiffness_per_rad * out.sideslip_est_rad;
+            let expected = -p.damping.fraction * n_beta;
+            let got = out.request[2] - out_off.request[2];
+            assert!(
+                (got - expected).abs() < 1e-9 * (1.0 + expected.abs()),
+                "{got} vs {expected}"
+            );
+            assert!(
+                got > 0.0,
+                "a nose-left skid (β < 0) is met by a nose-right request"
+            );
+        }
+    }
+    // Below the surfaces' fade-in it decays and does not integrate.
+    i.airspeed_mps = 4.0;
+    let before = lp.step(&i).sideslip_est_rad;
+    let after = lp.step(&i).sideslip_est_rad;
+    assert!(after.abs() < before.abs() && after.abs() > 0.99 * before.abs());
+}
+
 fn maybe_nan(x: f64, nan: bool) -> f64 {
     if nan {
         f64::NAN
@@ -216,6 +276,7 @@ proptest! {
             if m(12) { i.omega_b_radps[0] = f64::INFINITY; }
             if m(13) { i.airspeed_mps = f64::NEG_INFINITY; }
             i.excitation_nm = [maybe_nan(fz, m(15)), if m(9) { f64::INFINITY } else { 0.0 }, cmd[2] * 100.0];
+            i.lateral_specific_force_mps2 = if m(1) && m(2) { f64::NAN } else { 0.01 * fz };
             i.failed[(failed as usize) % ACTUATORS] = failed % 3 == 0;
             if failed % 5 == 0 { i.failed[SURFACE_OFFSET] = true; }
             let out = lp.step(&i);

@@ -52,6 +52,7 @@ fn main() {
                 preferred_speed_revps: [f64::NAN; MAX_ENGINES],
                 failed: [false; ACTUATORS],
                 excitation_nm: [0.0; 3],
+                lateral_specific_force_mps2: 0.0,
             };
             black_box(inner.step(black_box(&input)));
         }

@@ -29,6 +29,9 @@
 //! turn_coordination_speed_mps = 15.0
 //! rate_loop_lag_s = 0.08                        # closed rate-loop lag (attitude error)
 //! damping_cancel_fraction = 0.8
+//! yaw_stiffness_per_rad = 0.0                   # c_nβ of the whole vehicle, cancelled with
+//!                                               # the side-slip estimate (0: off)
+//! sideslip_leak_per_s = 0.05                    # leak of the side-slip estimate
 //! virtual_weights = [1.0, 1.0, 1.0, 0.3, 0.3]   # L, M, N [1/N·m], X, Z [1/N]
 //! speed_weight_per_rpm = 1.0e-4
 //! tilt_weight_per_deg = 0.02
@@ -99,6 +102,11 @@ pub struct FbwFile {
     pub rate_loop_lag_s: f64,
     /// Fraction of the airframe rate damping cancelled.
     pub damping_cancel_fraction: f64,
+    /// `∂c_n/∂β` of the whole vehicle cancelled with the side-slip estimate \[1/rad\]
+    /// (0: off).
+    pub yaw_stiffness_per_rad: f64,
+    /// Leak of the side-slip estimate \[1/s\].
+    pub sideslip_leak_per_s: f64,
     /// Allocation weights of L, M, N, X, Z.
     pub virtual_weights: [f64; 5],
     /// Allocation weight of a speed change \[1/rpm\].
@@ -149,6 +157,8 @@ impl Default for FbwFile {
             turn_coordination_speed_mps: 15.0,
             rate_loop_lag_s: 0.08,
             damping_cancel_fraction: 0.8,
+            yaw_stiffness_per_rad: 0.0,
+            sideslip_leak_per_s: 0.05,
             virtual_weights: [1.0, 1.0, 1.0, 0.3, 0.3],
             speed_weight_per_rpm: 1.0e-4,
             tilt_weight_per_deg: 0.02,
@@ -375,6 +385,8 @@ pub fn fbw_data(aircraft: &Aircraft) -> Result<FbwData> {
         damping: DampingParams {
             coefficients: [aero.c_lp, aero.c_mq, aero.c_nr],
             pitch_stiffness_per_rad: aero.c_p * aero.c_l_per_rad,
+            yaw_stiffness_per_rad: file.yaw_stiffness_per_rad,
+            sideslip_leak_per_s: file.sideslip_leak_per_s,
             fraction: file.damping_cancel_fraction,
         },
     };
@@ -451,6 +463,14 @@ fn validate(path: &Path, f: &FbwFile) -> Result<()> {
     )?;
     positive("turn_coordination_speed_mps", f.turn_coordination_speed_mps)?;
     non_negative("rate_loop_lag_s", f.rate_loop_lag_s)?;
+    if !f.yaw_stiffness_per_rad.is_finite() {
+        return Err(Error::config(
+            path,
+            key("yaw_stiffness_per_rad"),
+            format!("must be finite, got {}", f.yaw_stiffness_per_rad),
+        ));
+    }
+    non_negative("sideslip_leak_per_s", f.sideslip_leak_per_s)?;
     if !(0.0..=1.0).contains(&f.damping_cancel_fraction) {
         return Err(Error::config(
             path,

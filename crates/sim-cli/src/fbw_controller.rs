@@ -381,6 +381,7 @@ impl Controller for FbwController {
             ("disturbance_q_degps2", o.rate.disturbance_radps2[1] * r),
             ("disturbance_r_degps2", o.rate.disturbance_radps2[2] * r),
             ("allocation_iterations", f64::from(o.status.iterations)),
+            ("sideslip_est_deg", o.sideslip_est_rad * r),
             (
                 "saturated_axes",
                 o.status.saturated.iter().filter(|s| **s).count() as f64,
