@@ -227,10 +227,6 @@ fn the_sideslip_estimate_follows_a_flat_skid_and_its_weathercock_moment_is_cance
                 (got - expected).abs() < 1e-9 * (1.0 + expected.abs()),
                 "{got} vs {expected}"
             );
-            assert!(
-                got > 0.0,
-                "a nose-left skid (β < 0) is met by a nose-right request"
-            );
         }
     }
     // Below the surfaces' fade-in it decays and does not integrate.

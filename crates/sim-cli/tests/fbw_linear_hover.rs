@@ -7,7 +7,7 @@
 //! Not yaw: a yaw-rate step on the stitched hover plant overshoots by 39 % at 12 °/s and
 //! 13 % at 3 °/s (53 % and 22 % before the rate level's disturbance observer), where the
 //! nonlinear model gives 1.7 %: the step drives rotor speeds from the trim's 74–96 rev/s
-//! to 16–116 rev/s, where the stitched plant's thrust and torque, tangent-linear in rotor
+//! to 12–120 rev/s, where the stitched plant's thrust and torque, tangent-linear in rotor
 //! speed, are far from the quadratic ones (README, "Fly-by-wire: inner loops in SIL").
 use sim_cli::aircraft_file::Aircraft;
 use sim_cli::fbw_robustness::step_metrics;
