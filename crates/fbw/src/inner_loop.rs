@@ -4,7 +4,7 @@
 //!
 //! ```text
 //! attitude mode:  (Φ_cmd, Θ_cmd, ψ̇_cmd) ─ AttitudeLevel ─▶ (ω_ref, ω̇_ref, ω̈_ref)
-//! rate mode:      ω_cmd ─ reference models ───────────────▶ (ω_ref, ω̇_ref, ω̈_ref)
+//! rate mode:      ω_cmd + (0, 0, k_tc g sin Φ_c cos Θ / V) ─ reference models ─▶ (ω_ref, ω̇_ref, ω̈_ref)
 //! RateLevel:      M_req = J α_cmd + ω × J ω − k_d M_damp(ω, V)
 //! request:        v = (M_req, X_req, Z_req)
 //! allocation:     B = ∂v/∂u and v₀ at the last commands u₀ (VehicleModel::evaluate),
@@ -16,13 +16,28 @@
 //!                 preferred tilts and speeds from the caller (speeds at u₀ when NaN),
 //!                 surfaces at 0
 //! ```
-//! `M_damp = ½ ρ V S (b² c_lp p, c̄² c_mq q, b² c_nr r) / 2` is the airframe's rate
-//! damping, plus the pitch stiffness `½ ρ V² S c̄ c_mα (α − α₀)` while an α measurement is
+//! `M_damp = ½ ρ V S (b² (c_lp p + c_lr r), c̄² c_mq q, b² (c_np p + c_nr r)) / 2` is the
+//! airframe's rate damping, plus the pitch stiffness `½ ρ V² S c̄ c_mα (α − α₀)` while an α measurement is
 //! valid (α₀ the first valid α after engagement), plus the weathercock moment
 //! `½ ρ V² S b c_nβ β̂`; a fraction `k_d` of it is cancelled so that the designed rate dynamics hold
 //! at every airspeed (the airspeed-scheduled damper of METHODS §3.3). The force request
 //! comes from the level above (the velocity level, or a thrust hold); the moments have
 //! priority through the allocator's virtual-control weights.
+//!
+//! # Turn coordination in rate mode
+//! Above the attitude level's turn-coordination speed, rate mode adds the share `k_tc`
+//! (`rate_turn_coordination`) of the steady-turn yaw rate of METHODS §3.3 to the yaw-rate
+//! command, for the bank the pilot commands: `Φ_c` integrates the roll-rate reference and
+//! follows the measured bank with the time constant `τ_c`
+//! (`rate_turn_coordination_bank_s`; 0: `Φ_c` is the measured bank),
+//!
+//! ```text
+//! Φ_c ← Φ_c + Δt (p_ref + (Φ − Φ_c)/τ_c),   r_cmd ← r_cmd + k_tc g sin Φ_c cos Θ / V
+//! ```
+//! (`Φ_c` starts at the measured bank when rate mode engages). A body-rate command with
+//! the yaw rate held at zero is a flat skid once the wing banks; the measured bank alone
+//! would turn every bank the roll loop lets drift — in a yaw-rate step, the roll due to
+//! the side-slip it builds — into more yaw rate.
 //!
 //! # Side-slip estimate
 //! No side-slip vane: `β̂` integrates the lateral kinematics of the body axes,
@@ -110,6 +125,9 @@ pub struct SurfaceScheduleParams {
 pub struct DampingParams {
     /// `c_lp`, `c_mq`, `c_nr` of the airframe (per `p b / 2V`, `q c̄ / 2V`, `r b / 2V`).
     pub coefficients: [Real; 3],
+    /// `c_lr`, `c_np` of the airframe (roll due to yaw rate, yaw due to roll rate, per
+    /// `r b / 2V` and `p b / 2V`).
+    pub cross_coefficients: [Real; 2],
     /// `∂c_m/∂α` \[1/rad\] (negative: statically stable); cancelled with the measured α
     /// against its value at engagement while the α measurement is valid.
     pub pitch_stiffness_per_rad: Real,
@@ -137,6 +155,12 @@ pub struct InnerLoopParams {
     pub surfaces: SurfaceScheduleParams,
     /// Rate-damping cancellation.
     pub damping: DampingParams,
+    /// Share of the steady-turn yaw rate `g sin Φ cos Θ / V` added to the yaw-rate
+    /// command in rate mode above the turn-coordination speed (0: none, 1: all).
+    pub rate_turn_coordination: Real,
+    /// Time constant with which the bank of that turn rate follows the measured bank
+    /// \[s\]; between, it integrates the roll-rate reference (0: the measured bank).
+    pub rate_turn_coordination_bank_s: Real,
 }
 
 /// Which level the pilot (or the level above) commands.
@@ -235,6 +259,10 @@ pub struct InnerLoop {
     moment_offset_nm: Vector3<Real>,
     alpha_trim_rad: Real,
     sideslip_est_rad: Real,
+    /// Bank of the rate mode's turn coordination \[rad\] (NaN: not yet set) and the last
+    /// roll-rate reference \[rad/s\].
+    coordination_bank_rad: Real,
+    last_roll_rate_ref_radps: Real,
     airspeed_mps: Real,
     saturated: [bool; 3],
     /// The last allocation stopped short of convergence.
@@ -345,6 +373,7 @@ impl InnerLoop {
         let d = params.damping;
         if !(d.fraction.is_finite() && (0.0..=1.0).contains(&d.fraction))
             || d.coefficients.iter().any(|c| !c.is_finite())
+            || d.cross_coefficients.iter().any(|c| !c.is_finite())
         {
             return Err(FbwError::InvalidParameter {
                 parameter: "damping",
@@ -360,6 +389,17 @@ impl InnerLoop {
             });
         }
         non_negative("damping.sideslip_leak_per_s", d.sideslip_leak_per_s)?;
+        if !(0.0..=1.0).contains(&params.rate_turn_coordination) {
+            return Err(FbwError::InvalidParameter {
+                parameter: "rate_turn_coordination",
+                value: params.rate_turn_coordination,
+                reason: "must lie in [0, 1]",
+            });
+        }
+        non_negative(
+            "rate_turn_coordination_bank_s",
+            params.rate_turn_coordination_bank_s,
+        )?;
         let a = params.allocation;
         non_negative("allocation.motor_lag_s", a.motor_lag_s)?;
         let mut settings = WlsSettings::<VIRTUAL_CONTROLS, ACTUATORS>::uniform(a.gamma);
@@ -386,6 +426,8 @@ impl InnerLoop {
             moment_offset_nm: Vector3::zeros(),
             alpha_trim_rad: Real::NAN,
             sideslip_est_rad: 0.0,
+            coordination_bank_rad: Real::NAN,
+            last_roll_rate_ref_radps: 0.0,
             airspeed_mps: 0.0,
             saturated: [false; 3],
             allocation_unconverged: false,
@@ -446,6 +488,8 @@ impl InnerLoop {
         self.allocation_unconverged = false;
         self.alpha_trim_rad = Real::NAN;
         self.sideslip_est_rad = 0.0;
+        self.coordination_bank_rad = Real::NAN;
+        self.last_roll_rate_ref_radps = 0.0;
         self.allocator.reset();
         let v = self.virtual_controls(&self.limits.position);
         self.moment_offset_nm = Vector3::new(v[0], v[1], v[2]);
@@ -543,7 +587,35 @@ impl InnerLoop {
                 (r, a.attitude_ref_rad, a.attitude_valid)
             }
             InnerMode::Rate => {
-                let r = self.rate.update(&input.command, omega, &sat);
+                let mut command = input.command;
+                let (roll, pitch) = (input.attitude_rad[0], input.attitude_rad[1]);
+                let tau = self.params.rate_turn_coordination_bank_s;
+                let bank = &mut self.coordination_bank_rad;
+                if !bank.is_finite() || self.mode != InnerMode::Rate || !(tau > 0.0) {
+                    *bank = roll;
+                } else {
+                    let pull = if roll.is_finite() {
+                        (roll - *bank) / tau
+                    } else {
+                        0.0
+                    };
+                    *bank += self.dt_s * (self.last_roll_rate_ref_radps + pull);
+                }
+                let bank = *bank;
+                let v = self.airspeed_mps;
+                if self.params.rate_turn_coordination > 0.0
+                    && bank.is_finite()
+                    && pitch.is_finite()
+                    && v > self.params.attitude.turn_coordination_speed_mps
+                {
+                    command[2] += self.params.rate_turn_coordination
+                        * GRAVITY_MPS2
+                        * crate::math::sin(bank.clamp(-1.2, 1.2))
+                        * crate::math::cos(pitch)
+                        / v;
+                }
+                let r = self.rate.update(&command, omega, &sat);
+                self.last_roll_rate_ref_radps = finite_or(r.rate_ref_radps[0], 0.0);
                 let valid = [
                     input.attitude_rad[0].is_finite(),
                     input.attitude_rad[1].is_finite(),
@@ -576,9 +648,13 @@ impl InnerLoop {
         let veh = &self.params.vehicle;
         let q_v = 0.25 * veh.density_kgpm3 * self.airspeed_mps * veh.reference_area_m2;
         let damping = Vector3::new(
-            q_v * veh.span_m * veh.span_m * d.coefficients[0] * w[0],
+            q_v * veh.span_m
+                * veh.span_m
+                * (d.coefficients[0] * w[0] + d.cross_coefficients[0] * w[2]),
             q_v * veh.chord_m * veh.chord_m * d.coefficients[1] * w[1],
-            q_v * veh.span_m * veh.span_m * d.coefficients[2] * w[2],
+            q_v * veh.span_m
+                * veh.span_m
+                * (d.cross_coefficients[1] * w[0] + d.coefficients[2] * w[2]),
         );
         // The pitch stiffness against α at the first valid α after engagement.
         let mut stiffness = 0.0;

@@ -127,4 +127,4 @@ pub(crate) fn finite_or(x: Real, fallback: Real) -> Real {
 }
 
 /// Version of the layout of the [`parameter_block`] this crate reads and writes.
-pub const PARAMETER_LAYOUT_VERSION: u32 = 3;
+pub const PARAMETER_LAYOUT_VERSION: u32 = 4;

@@ -208,7 +208,10 @@ walk_fields! {
         mode, inner, velocity, rate_limit_radps, attitude_limit_rad,
         airspeed_filter_time_constant_s,
     }
-    InnerLoopParams { vehicle, rate, attitude, allocation, surfaces, damping }
+    InnerLoopParams {
+        vehicle, rate, attitude, allocation, surfaces, damping, rate_turn_coordination,
+        rate_turn_coordination_bank_s,
+    }
     VehicleModel {
         engines, engine_count, surfaces, surface_count, cg_b_m, reference_area_m2, span_m,
         chord_m, density_kgpm3,
@@ -233,7 +236,10 @@ walk_fields! {
         gamma, max_iterations, motor_lag_s,
     }
     SurfaceScheduleParams { pitot_noise_variance_m2ps2, min_airspeed_mps, fade_width_mps }
-    DampingParams { coefficients, pitch_stiffness_per_rad, yaw_stiffness_per_rad, sideslip_leak_per_s, fraction }
+    DampingParams {
+        coefficients, cross_coefficients, pitch_stiffness_per_rad, yaw_stiffness_per_rad,
+        sideslip_leak_per_s, fraction,
+    }
     VelocityLevelParams {
         mass_kg, gravity_mps2, airspeed_observer_radps, pitot_min_airspeed_mps,
         climb_observer_radps, airspeed_ref_time_constant_s, airspeed_accel_limit_mps2,

@@ -100,11 +100,14 @@ fn params() -> InnerLoopParams {
         },
         damping: DampingParams {
             coefficients: [-0.5, -12.0, -0.1],
+            cross_coefficients: [0.15, -0.05],
             pitch_stiffness_per_rad: -0.6,
             yaw_stiffness_per_rad: 0.07,
             sideslip_leak_per_s: 0.05,
             fraction: 0.8,
         },
+        rate_turn_coordination: 0.0,
+        rate_turn_coordination_bank_s: 0.0,
     }
 }
 
@@ -236,6 +239,100 @@ fn the_sideslip_estimate_follows_a_flat_skid_and_its_weathercock_moment_is_cance
     assert!(after.abs() < before.abs() && after.abs() > 0.99 * before.abs());
 }
 
+#[test]
+fn the_cross_rate_damping_is_cancelled_with_the_direct_terms() {
+    // A steady yaw rate at 25 m/s: the roll request differs from that of a vehicle
+    // without c_lr by k_d ¼ρVS b² c_lr r (and the yaw request by the c_np p of a roll rate).
+    let (dt, v) = (0.01, 25.0);
+    let p = params();
+    let mut off = p;
+    off.damping.cross_coefficients = [0.0, 0.0];
+    for (omega, axis, c) in [
+        (
+            Vector3::new(0.0, 0.0, 0.2),
+            0,
+            p.damping.cross_coefficients[0],
+        ),
+        (
+            Vector3::new(0.2, 0.0, 0.0),
+            2,
+            p.damping.cross_coefficients[1],
+        ),
+    ] {
+        let mut lp = InnerLoop::new(p, dt).unwrap();
+        let mut lp_off = InnerLoop::new(off, dt).unwrap();
+        let mut i = input(InnerMode::Rate);
+        i.airspeed_mps = v;
+        i.omega_b_radps = omega;
+        i.command = omega;
+        for l in [&mut lp, &mut lp_off] {
+            l.reset(&hover_actuators(), &omega, [0.0; 2], v);
+        }
+        let (out, out_off) = (lp.step(&i), lp_off.step(&i));
+        let q_v = 0.25 * p.vehicle.density_kgpm3 * v * p.vehicle.reference_area_m2;
+        let rate = if axis == 0 { omega[2] } else { omega[0] };
+        let expected = -p.damping.fraction * q_v * p.vehicle.span_m.powi(2) * c * rate;
+        let got = out.request[axis] - out_off.request[axis];
+        assert!(
+            (got - expected).abs() < 1e-9 * (1.0 + expected.abs()),
+            "axis {axis}: {got} vs {expected}"
+        );
+        assert!(expected.abs() > 0.01);
+    }
+}
+
+#[test]
+fn rate_mode_adds_the_steady_turn_rate_of_the_commanded_bank_above_the_coordination_speed() {
+    // A bank Φ held at 25 m/s, no stick: the yaw-rate reference settles on
+    // k g sin Φ cos Θ / V (METHODS §3.3); at 10 m/s, below the coordination speed, on 0.
+    let (dt, bank, pitch): (f64, f64, f64) = (0.01, 0.3, 0.05);
+    let mut p = params();
+    p.rate_turn_coordination = 0.8;
+    p.rate_turn_coordination_bank_s = 2.0;
+    for (v, expected) in [
+        (25.0, 0.8 * 9.80665 * bank.sin() * pitch.cos() / 25.0),
+        (10.0, 0.0),
+    ] {
+        let mut lp = InnerLoop::new(p, dt).unwrap();
+        lp.reset(&hover_actuators(), &Vector3::zeros(), [bank, pitch], v);
+        let mut i = input(InnerMode::Rate);
+        i.airspeed_mps = v;
+        i.attitude_rad = [bank, pitch];
+        let mut r_ref = f64::NAN;
+        for _ in 0..200 {
+            r_ref = lp.step(&i).rate.rate_ref_radps[2];
+        }
+        assert!(
+            (r_ref - expected).abs() < 1e-6,
+            "V {v}: {r_ref} vs {expected}"
+        );
+    }
+    // The coordination's bank integrates the roll-rate reference (0 here) and follows
+    // the measured bank with its time constant τ: after a jump of the measured bank to
+    // Φ it is Φ (1 − (1 − Δt/τ)^k) k steps later, not Φ at once.
+    let mut lp = InnerLoop::new(p, dt).unwrap();
+    lp.reset(&hover_actuators(), &Vector3::zeros(), [0.0, 0.0], 25.0);
+    let mut i = input(InnerMode::Rate);
+    i.airspeed_mps = 25.0;
+    lp.step(&i);
+    i.attitude_rad = [bank, 0.0];
+    let steps = 400;
+    let mut r_ref = f64::NAN;
+    for _ in 0..steps {
+        r_ref = lp.step(&i).rate.rate_ref_radps[2];
+    }
+    let tau = p.rate_turn_coordination_bank_s;
+    let bank_k = bank * (1.0 - (1.0 - dt / tau).powi(steps));
+    let expected = 0.8 * 9.80665 * bank_k.sin() / 25.0;
+    let full = 0.8 * 9.80665 * bank.sin() / 25.0;
+    // (the yaw reference model lags the slowly rising command by about 2ζ/ω_n = 0.1 s)
+    assert!(
+        (r_ref - expected).abs() < 0.01 * full,
+        "{r_ref} vs {expected}"
+    );
+    assert!(expected < 0.9 * full);
+}
+
 fn maybe_nan(x: f64, nan: bool) -> f64 {
     if nan {
         f64::NAN
@@ -254,7 +351,10 @@ proptest! {
              -1000.0..1000.0f64, any::<u8>()),
             1..25),
     ) {
-        let p = params();
+        let mut p = params();
+        // With the rate mode's turn coordination on (its bank integrates whatever comes).
+        p.rate_turn_coordination = 0.7;
+        p.rate_turn_coordination_bank_s = 2.0;
         let mut lp = InnerLoop::new(p, 0.01).unwrap();
         lp.reset(&hover_actuators(), &Vector3::zeros(), [0.0; 2], 0.0);
         for (cmd, omega, att, v, nan_mask, rate_mode, fz, failed) in steps {

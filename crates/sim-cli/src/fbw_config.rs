@@ -28,7 +28,10 @@
 //! yaw_rate_natural_frequency_radps = 16.0       # yaw-rate model in attitude mode
 //! turn_coordination_speed_mps = 15.0
 //! rate_loop_lag_s = 0.08                        # closed rate-loop lag (attitude error)
-//! damping_cancel_fraction = 0.8
+//! damping_cancel_fraction = 0.8                # of c_lp, c_mq, c_nr and c_lr, c_np
+//! rate_turn_coordination = 0.0                  # share of g sin Φ cos Θ / V in rate mode
+//! rate_turn_coordination_bank_s = 0.0           # its bank toward the measured [s]
+//!                                               # (0: the measured bank itself)
 //! yaw_stiffness_per_rad = 0.0                   # c_nβ of the whole vehicle, cancelled with
 //!                                               # the side-slip estimate (0: off)
 //! sideslip_leak_per_s = 0.05                    # leak of the side-slip estimate
@@ -102,6 +105,10 @@ pub struct FbwFile {
     pub rate_loop_lag_s: f64,
     /// Fraction of the airframe rate damping cancelled.
     pub damping_cancel_fraction: f64,
+    /// Share of the steady-turn yaw rate added in rate mode (0 … 1).
+    pub rate_turn_coordination: f64,
+    /// Time constant of that turn's bank toward the measured bank \[s\] (0: measured).
+    pub rate_turn_coordination_bank_s: f64,
     /// `∂c_n/∂β` of the whole vehicle cancelled with the side-slip estimate \[1/rad\]
     /// (0: off).
     pub yaw_stiffness_per_rad: f64,
@@ -157,6 +164,8 @@ impl Default for FbwFile {
             turn_coordination_speed_mps: 15.0,
             rate_loop_lag_s: 0.08,
             damping_cancel_fraction: 0.8,
+            rate_turn_coordination: 0.0,
+            rate_turn_coordination_bank_s: 0.0,
             yaw_stiffness_per_rad: 0.0,
             sideslip_leak_per_s: 0.05,
             virtual_weights: [1.0, 1.0, 1.0, 0.3, 0.3],
@@ -384,11 +393,14 @@ pub fn fbw_data(aircraft: &Aircraft) -> Result<FbwData> {
         },
         damping: DampingParams {
             coefficients: [aero.c_lp, aero.c_mq, aero.c_nr],
+            cross_coefficients: [aero.c_lr, aero.c_np],
             pitch_stiffness_per_rad: aero.c_p * aero.c_l_per_rad,
             yaw_stiffness_per_rad: file.yaw_stiffness_per_rad,
             sideslip_leak_per_s: file.sideslip_leak_per_s,
             fraction: file.damping_cancel_fraction,
         },
+        rate_turn_coordination: file.rate_turn_coordination,
+        rate_turn_coordination_bank_s: file.rate_turn_coordination_bank_s,
     };
     Ok(FbwData {
         inner,
@@ -471,6 +483,17 @@ fn validate(path: &Path, f: &FbwFile) -> Result<()> {
         ));
     }
     non_negative("sideslip_leak_per_s", f.sideslip_leak_per_s)?;
+    if !(0.0..=1.0).contains(&f.rate_turn_coordination) {
+        return Err(Error::config(
+            path,
+            key("rate_turn_coordination"),
+            format!("must lie in [0, 1], got {}", f.rate_turn_coordination),
+        ));
+    }
+    non_negative(
+        "rate_turn_coordination_bank_s",
+        f.rate_turn_coordination_bank_s,
+    )?;
     if !(0.0..=1.0).contains(&f.damping_cancel_fraction) {
         return Err(Error::config(
             path,
