@@ -259,10 +259,8 @@ pub struct InnerLoop {
     moment_offset_nm: Vector3<Real>,
     alpha_trim_rad: Real,
     sideslip_est_rad: Real,
-    /// Bank of the rate mode's turn coordination \[rad\] (NaN: not yet set) and the last
-    /// roll-rate reference \[rad/s\].
+    /// Bank of the rate mode's turn coordination \[rad\] (NaN: not yet set).
     coordination_bank_rad: Real,
-    last_roll_rate_ref_radps: Real,
     airspeed_mps: Real,
     saturated: [bool; 3],
     /// The last allocation stopped short of convergence.
@@ -427,7 +425,6 @@ impl InnerLoop {
             alpha_trim_rad: Real::NAN,
             sideslip_est_rad: 0.0,
             coordination_bank_rad: Real::NAN,
-            last_roll_rate_ref_radps: 0.0,
             airspeed_mps: 0.0,
             saturated: [false; 3],
             allocation_unconverged: false,
@@ -489,7 +486,6 @@ impl InnerLoop {
         self.alpha_trim_rad = Real::NAN;
         self.sideslip_est_rad = 0.0;
         self.coordination_bank_rad = Real::NAN;
-        self.last_roll_rate_ref_radps = 0.0;
         self.allocator.reset();
         let v = self.virtual_controls(&self.limits.position);
         self.moment_offset_nm = Vector3::new(v[0], v[1], v[2]);
@@ -527,6 +523,43 @@ impl InnerLoop {
     /// The side-slip estimate, integrated from the lateral kinematics (module header)
     /// while the airspeed is above the surfaces' fade-in and the accelerometer and
     /// attitude are valid; otherwise decaying at the leak rate.
+    /// The rate-mode command with the steady-turn yaw rate of the commanded bank added
+    /// (module header, "Turn coordination in rate mode").
+    fn coordinated_rate_command(&mut self, input: &InnerLoopInput) -> Vector3<Real> {
+        let mut command = input.command;
+        let share = self.params.rate_turn_coordination;
+        if !(share > 0.0) {
+            return command;
+        }
+        let (roll, pitch) = (input.attitude_rad[0], input.attitude_rad[1]);
+        let tau = self.params.rate_turn_coordination_bank_s;
+        let bank = &mut self.coordination_bank_rad;
+        if !bank.is_finite() || self.mode != InnerMode::Rate || !(tau > 0.0) {
+            *bank = roll;
+        } else {
+            // The roll-rate reference of the last step, where the reference model rests.
+            let p_ref = finite_or(self.rate.reference_rate_radps()[0], 0.0);
+            let pull = if roll.is_finite() {
+                (roll - *bank) / tau
+            } else {
+                0.0
+            };
+            *bank += self.dt_s * (p_ref + pull);
+        }
+        let (bank, v) = (*bank, self.airspeed_mps);
+        if bank.is_finite()
+            && pitch.is_finite()
+            && v > self.params.attitude.turn_coordination_speed_mps
+        {
+            command[2] += share
+                * GRAVITY_MPS2
+                * crate::math::sin(bank.clamp(-1.2, 1.2))
+                * crate::math::cos(pitch)
+                / v;
+        }
+        command
+    }
+
     fn update_sideslip(&mut self, input: &InnerLoopInput, omega: &Vector3<Real>) {
         let leak = self.params.damping.sideslip_leak_per_s;
         let s = &self.params.surfaces;
@@ -587,35 +620,8 @@ impl InnerLoop {
                 (r, a.attitude_ref_rad, a.attitude_valid)
             }
             InnerMode::Rate => {
-                let mut command = input.command;
-                let (roll, pitch) = (input.attitude_rad[0], input.attitude_rad[1]);
-                let tau = self.params.rate_turn_coordination_bank_s;
-                let bank = &mut self.coordination_bank_rad;
-                if !bank.is_finite() || self.mode != InnerMode::Rate || !(tau > 0.0) {
-                    *bank = roll;
-                } else {
-                    let pull = if roll.is_finite() {
-                        (roll - *bank) / tau
-                    } else {
-                        0.0
-                    };
-                    *bank += self.dt_s * (self.last_roll_rate_ref_radps + pull);
-                }
-                let bank = *bank;
-                let v = self.airspeed_mps;
-                if self.params.rate_turn_coordination > 0.0
-                    && bank.is_finite()
-                    && pitch.is_finite()
-                    && v > self.params.attitude.turn_coordination_speed_mps
-                {
-                    command[2] += self.params.rate_turn_coordination
-                        * GRAVITY_MPS2
-                        * crate::math::sin(bank.clamp(-1.2, 1.2))
-                        * crate::math::cos(pitch)
-                        / v;
-                }
+                let command = self.coordinated_rate_command(input);
                 let r = self.rate.update(&command, omega, &sat);
-                self.last_roll_rate_ref_radps = finite_or(r.rate_ref_radps[0], 0.0);
                 let valid = [
                     input.attitude_rad[0].is_finite(),
                     input.attitude_rad[1].is_finite(),

@@ -293,6 +293,16 @@ impl RateLevel {
         self.observer_hold = hold;
     }
 
+    /// The rate-command reference models' rates \[rad/s\] (the last reference of rate
+    /// mode, or the rate they track).
+    pub fn reference_rate_radps(&self) -> Vector3<Real> {
+        Vector3::new(
+            self.reference[0].value(),
+            self.reference[1].value(),
+            self.reference[2].value(),
+        )
+    }
+
     /// Keeps the rate-command reference models at `rate_radps` (bumpless hand-over from
     /// the attitude level).
     pub fn track(&mut self, rate_radps: &Vector3<Real>) {
