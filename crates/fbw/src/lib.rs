@@ -13,8 +13,8 @@
 //!   [`MovingAverage`](filters::MovingAverage) and a general [`Biquad`](filters::Biquad),
 //!   all behind the [`Filter`](filters::Filter) trait.
 //! - [`allocation`] (METHODS §3.1–3.2 and beyond): the constrained weighted-least-squares
-//!   allocator [`WlsAllocator`](allocation::WlsAllocator) (block principal pivoting, then
-//!   the primal active set; warm start,
+//!   allocator [`WlsAllocator`](allocation::WlsAllocator) (an active-set method, damped
+//!   semismooth Newton on the dual; warm start from the last step's dual,
 //!   position and rate limits, failed actuators, unachieved request reported), the
 //!   diagonal surface inversion with the pitot-noise correction and minimum-airspeed fade
 //!   ([`SurfaceInversion`](allocation::SurfaceInversion)), the propeller pseudo-inverse

@@ -7,8 +7,9 @@
 //! independently of the allocator: the gradient of the cost, formed in f64 from the
 //! problem's data, against each actuator's role. In single precision the multipliers'
 //! rounding once made the primal active-set method free and hold the same two tilts in a
-//! cycle until the iteration cap (and the point it then gave cost 9 times the start's);
-//! it must now stop before the cap, at a cost no higher than the start's. The cost is
+//! cycle until the iteration cap (and the point it then gave cost 9 times the start's),
+//! and the damped Newton method on the dual alternate between two roles about one dual
+//! point; it must stop before the cap, at a cost no higher than the start's. The cost is
 //! printed: single precision does not resolve this problem's dual, and the command is
 //! the start (cost 9.93, the double-precision optimum's 0.78; README "Flight computer").
 #![allow(clippy::useless_conversion)] // `f64::from(Real)` converts in the f32 build

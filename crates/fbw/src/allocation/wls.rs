@@ -1,4 +1,5 @@
-//! Constrained weighted-least-squares control allocation by an active-set method.
+//! Constrained weighted-least-squares control allocation: an active-set method, damped
+//! semismooth Newton on the dual.
 //!
 //! # Problem
 //! For `M` virtual controls (3–6: moments and forces, body axes) and `N` actuators
@@ -44,39 +45,48 @@
 //! `g_i = −Σ_j w_v,j b_ji w_j + γ w_u,i² (u_i − u_pref,i)`; `g_i ≥ 0` at a lower bound
 //! and `g_i ≤ 0` at an upper bound mean optimal.
 //!
-//! Two strategies share that solve:
-//! 1. **Block principal pivoting** (Júdice and Pires' scheme for box constraints):
-//!    after each solve, every actuator on the wrong side of its optimality condition
-//!    changes at once: a free one beyond a bound is held there, a held one with a
-//!    negative multiplier is freed. Many changes of the active set cost one iteration
-//!    (an actuator reversing inside its rate window, a rotor going from one speed limit
-//!    to the other). The iterates need not be feasible; the best feasible point met
-//!    (each iterate clamped into the bounds, by the cost) is kept; the clamped point's
-//!    weighted request residual is the iterate's, `−w`, plus the clamped moves.
-//! 2. When an iteration that frees an actuator leaves no fewer actuators on the wrong
-//!    side than the best one before it, for more than [`BACKUP_SWEEPS`] such iterations
-//!    (block swaps can cycle on box constraints; iterations that only hold actuators
-//!    shrink the free set, which cannot go on), the **primal active-set method** of
-//!    Härkegård's allocation algorithms takes over from that best feasible point: the
-//!    step toward the subproblem's solution is shortened to the first bound it meets
-//!    (that actuator is then held), or, taken whole, the most negative multiplier's
-//!    actuator is freed. Every primal iterate is feasible and the cost never rises.
+//! The iteration is a damped semismooth Newton method on the dual. For a dual point `w`
+//! (M values) each actuator's minimizer is separable: its unclamped position
+//! `s_i(w) = u_pref,i + a_iᵀ w / p_i` (`a_i = W_v b_i`, `p_i = γ w_u,i²`) limited to its
+//! bounds, `u(w)`; the dual of half the cost,
+//! `D(w) = −½‖w‖² + wᵀ W_v v + Σ_i min_{u_i in bounds} (½ p_i (u_i − u_pref,i)² − u_i a_iᵀ w)`,
+//! is concave and once differentiable, `∇D(w) = −w − W_v (B u(w) − v)`, and `u` of its
+//! maximizer is the solution. With the roles
+//! of `u(w_k)` (free: strictly inside its bounds), the subproblem's dual above is the
+//! Newton point `w_N`; the step `w_{k+1} = w_k + t (w_N − w_k)` takes the `t ∈ (0, 1]`
+//! that maximizes `D` along the line (`Line::step`: `D'` there is piecewise linear
+//! between the points where an actuator meets a bound; only the actuators whose role
+//! differs at the two ends add to it), and the roles of `u(w_{k+1})` are the next
+//! iteration's. The solution is reached when every free actuator of a subproblem
+//! solution is within its bounds and every held one's multiplier has the right sign.
+//! Taken whole every time, the step is block principal pivoting (Júdice and Pires: every
+//! actuator on the wrong side of its optimality condition changes at once), which can
+//! cycle on box constraints; the line search makes the dual rise at every step, every
+//! iterate `u(w_k)` is feasible, and stopping at the cap gives one of them. On random
+//! 6 × 24 problems (`tests/allocation_wls.rs`, cold-started) it takes 4.6 iterations on
+//! feasible requests and 6.0 on infeasible ones, against 7.1 and 14.8 for block pivoting
+//! with Härkegård's primal active-set method as its fallback (the scheme this replaced;
+//! 13.9 and 34.7 for the primal method alone when that was measured).
 //!
-//! Either way the solution is the unique optimum (it meets the optimality conditions),
-//! and stopping at the iteration cap gives a feasible command no worse than the start.
-//! Rounding can break the primal method's descent (single precision at the thrust limit,
-//! README "Flight computer"): it stops where a subproblem solution reached whole costs
-//! no less than the one before (the cost from the dual, `‖w‖² + γ ‖W_u (u − u_pref)‖²`),
-//! and the command is the lowest-cost, formed directly, of its end, its start and the
-//! step's start.
-//! On random 6 × 24 problems (`tests/allocation_wls.rs`) the scheme takes half the
-//! iterations of the primal method alone (7.1 against 13.9 on feasible requests, 14.8
-//! against 34.7 on infeasible ones, cold-started).
+//! Single precision may not resolve the dual at the thrust limit (README "Flight
+//! computer"): the roles then alternate about one dual point. The iteration stops where
+//! a step changes no role or moves the dual by no more than its rounding (8 ulp of its
+//! largest entry), and wherever it stops short of the solution (there, or at the cap) the
+//! command is the last iterate or the start, whichever costs less formed directly.
 //!
-//! The solve is warm-started: actuators that ended on a bound in the previous call start
-//! held on that bound, free ones start at their previous command (clamped into the new
-//! bounds). At 100 Hz the active set rarely changes between steps, so one or two
-//! iterations are the rule.
+//! The solve is warm-started from the last step's dual: its positions and roles with this
+//! step's bounds and columns are the start (in the checked PIL flight 894 of 1000 steps
+//! take one iteration). Without one (the first step, after [`WlsAllocator::reset`] or an
+//! overflow) the actuators that ended on a bound in the previous call start held on that
+//! bound, free ones at their previous command (clamped into the new bounds), and the
+//! first Newton step is taken whole. Measured against starting from the last step's
+//! roles and taking the first step from its dual with the line search generalized to
+//! roles that are not the dual's (README "Flight computer"): 1 360 more instructions in
+//! the median step on the Cortex-M4F (the start's positions are formed every step), and
+//! twice the iterations in the hover of `cargo bench -p sim-cli --bench fbw_step` (2.2
+//! against 1.0, 4.2 against 1.9 µs), but the largest step of the checked PIL flight
+//! 39 240 against 44 440 instructions and of the headwind transition 45 640 against
+//! 50 600.
 //!
 //! # Failed actuators and bad data
 //! - `failed[i]`: the actuator is removed from the problem and held at its position
@@ -93,19 +103,13 @@
 //!
 //! Whatever the input, the commands are finite and within the bounds; a numerical failure
 //! (overflow in the subproblem) stops the iteration with [`AllocationStatus::Degenerate`]
-//! and the best feasible point met.
+//! and the start, a feasible point (without the warm start from the last dual next step).
 #![allow(clippy::needless_range_loop)] // index loops read like the matrix algebra they implement
 use super::clamp;
 use crate::error::{non_negative, positive};
 use crate::math::Real;
 use crate::FbwError;
 use nalgebra::{SMatrix, SVector};
-
-/// Block-pivoting iterations allowed without fewer actuators on the wrong side before
-/// the primal method takes over (module header). In the eVTOL's SIL flights 1 and 6
-/// gave similar iteration counts; 0 (no second chance) reached the cap several times
-/// more often.
-pub const BACKUP_SWEEPS: u8 = 1;
 
 /// Iteration cap of [`WlsSettings::uniform`].
 pub const DEFAULT_MAX_ITERATIONS: u16 = 100;
@@ -212,13 +216,14 @@ impl<const N: usize> ActuatorLimits<N> {
 /// How an allocation step ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum AllocationStatus {
-    /// All multipliers non-negative: the commands solve the problem.
+    /// All multipliers non-negative: the commands solve the problem (or, where a step
+    /// stalls in the dual's rounding, optimal to that rounding; module header).
     Converged,
-    /// The iteration cap was reached: the commands are feasible, the cost no higher than at
-    /// the start, but not necessarily optimal.
+    /// The iteration cap was reached: the commands are feasible (the last iterate, or the
+    /// start where that cost less), but not necessarily optimal.
     IterationCap,
     /// The subproblem or the multipliers overflowed in floating point (values near
-    /// `f64::MAX`); the commands are the best feasible point met.
+    /// `f64::MAX`); the commands are the start, a feasible point.
     Degenerate,
 }
 
@@ -267,6 +272,7 @@ pub struct WlsAllocator<const M: usize, const N: usize> {
     sqrt_gamma: Real,
     last_command: [Real; N],
     last_side: [i8; N],
+    last_dual: [Real; M],
 }
 
 impl<const M: usize, const N: usize> WlsAllocator<M, N> {
@@ -300,6 +306,7 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
             sqrt_gamma,
             last_command: [Real::NAN; N],
             last_side: [0; N],
+            last_dual: [Real::NAN; M],
         })
     }
 
@@ -313,6 +320,7 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
     pub fn reset(&mut self) {
         self.last_command = [Real::NAN; N];
         self.last_side = [0; N];
+        self.last_dual = [Real::NAN; M];
     }
 
     /// One allocation step of length `dt_s` \[s\]: effectiveness `b`, request `request`,
@@ -467,7 +475,7 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
             u[i] -= o[i];
         }
 
-        // Block principal pivoting, then the primal active-set method (module header).
+        // Damped Newton on the dual (module header).
         let columns = &ScaledColumns::new(b, &w_v, w_u, gamma, self.sqrt_gamma, &movable);
         let factors = &mut PrefixFactors::<M, N>::new();
         let mut residual_at_preferred = [0.0 as Real; M];
@@ -481,8 +489,9 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                 }
             }
         }
-        // The cost of a feasible point (the start's; the clamped iterates' come from the
-        // dual below), column by column over the movable actuators.
+        // The cost of a feasible point (the start's and the last iterate's where the
+        // iteration stops short of the solution), column by column over the movable
+        // actuators.
         let moving = &moving[..nm.min(N)];
         let objective = |x: &[Real; N]| {
             let mut residual = [0.0 as Real; M];
@@ -499,19 +508,6 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
             }
             for j in 0..M {
                 cost += residual[j] * residual[j];
-            }
-            cost
-        };
-        // The cost of a point `x` whose weighted request residual (or its negative, the
-        // dual) is `residual`: `‖residual‖² + γ ‖W_u (x − u_pref)‖²`.
-        let cost_at = |residual: &[Real; M], x: &[Real; N]| {
-            let mut cost = 0.0 as Real;
-            for j in 0..M {
-                cost += residual[j] * residual[j];
-            }
-            for &i in moving {
-                let d = x[i] - pref[i];
-                cost += columns.penalty[i] * d * d;
             }
             cost
         };
@@ -532,17 +528,38 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
             let lambda = if s < 0 { g } else { -g };
             (lambda, MULTIPLIER_TOLERANCE * scale + Real::MIN_POSITIVE)
         };
-        // The best feasible point met: the start until an iterate is projected (its cost
-        // formed only then).
+        // Damped semismooth Newton on the dual (module header). `s_now` holds the unclamped
+        // positions `s_k = u_pref + a_iᵀ w_k / p_i` of the dual iterate `w_k`; `u`, `side`
+        // are `u(w_k)` and its roles. The start is the last step's dual where there is one
+        // (the positions and roles it gives with this step's bounds), else the roles and
+        // commands of the last step, whose first Newton step is then taken whole.
+        let mut dual_now: Option<[Real; M]> = None;
+        let mut s_now = [0.0 as Real; N];
+        if self.last_dual.iter().all(|w| w.is_finite()) {
+            for &i in moving {
+                let mut y = 0.0 as Real;
+                for j in 0..M {
+                    y += columns.scaled[i][j] * self.last_dual[j];
+                }
+                let s = pref[i] + columns.d_inv[i] * y;
+                (u[i], side[i]) = if s <= lower[i] {
+                    (lower[i], -1)
+                } else if s >= upper[i] {
+                    (upper[i], 1)
+                } else {
+                    (s, 0)
+                };
+                s_now[i] = s;
+            }
+            dual_now = Some(self.last_dual);
+        }
         let start = (u, side);
-        let mut best: Option<(Real, [Real; N], [i8; N])> = None;
-        let mut fewest_wrong = N + 1;
-        let mut backup = BACKUP_SWEEPS;
-        let mut pivoting = true;
-        // The cost at the last subproblem solution the primal method reached whole.
-        let mut last_solution_cost = Real::INFINITY;
+        let mut s_new = [0.0 as Real; N];
+        let mut crossing = [0_usize; N];
+        let mut scratch = LineSearchScratch::<N>::new();
         let mut iterations: u16 = 0;
         let mut status = AllocationStatus::IterationCap;
+        let mut stalled = false;
         let mut free = [0_usize; N];
         while iterations < self.settings.max_iterations {
             iterations += 1;
@@ -566,178 +583,20 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                 status = AllocationStatus::Degenerate;
                 break;
             };
-            if pivoting {
-                // The iterate: the held actuators at their bounds, the free ones at the
-                // subproblem's solution (in place: a free actuator's last value is not
-                // used again while pivoting).
-                for c in 0..nf {
-                    u[free[c]] = solution[c];
-                }
-                // Every actuator on the wrong side of its complementarity condition: a
-                // free one beyond a bound, a held one whose multiplier pulls it inside.
-                // Along the way, the feasible point nearest this iterate (the free
-                // actuators beyond a bound put on it), which is kept if the best so far:
-                // its weighted request residual is the iterate's, `−w` (the dual), plus
-                // those actuators' moves, without a sum over all columns of `B`.
-                let mut flip = [0_i8; N]; // the new side + 2 (0: stays)
-                let (mut wrong, mut frees, mut overflow) = (0_usize, false, false);
-                let mut residual = [0.0 as Real; M];
-                for j in 0..M {
-                    residual[j] = -dual[j];
-                }
-                for &i in moving {
-                    let s = if side[i] == 0 {
-                        let bound = if u[i] > upper[i] {
-                            upper[i]
-                        } else if u[i] < lower[i] {
-                            lower[i]
-                        } else {
-                            continue;
-                        };
-                        let moved = bound - u[i];
-                        if moved != 0.0 {
-                            for j in 0..M {
-                                residual[j] += columns.weighted[i][j] * moved;
-                            }
-                        }
-                        if bound == upper[i] {
-                            1
-                        } else {
-                            -1
-                        }
-                    } else {
-                        let (lambda, tolerance) = multiplier(i, u[i], side[i], &dual);
-                        if !(lambda.is_finite() && tolerance.is_finite()) {
-                            overflow = true;
-                            break;
-                        }
-                        if lambda >= -tolerance {
-                            continue;
-                        }
-                        0
-                    };
-                    flip[i] = s + 2;
-                    wrong += 1;
-                    frees |= s == 0;
-                }
-                if overflow {
-                    status = AllocationStatus::Degenerate;
-                    break;
-                }
-                if wrong == 0 {
-                    status = AllocationStatus::Converged;
-                    break;
-                }
-                // A free actuator beyond a bound (flip 1 or 3) is projected onto it.
-                let projected = |i: usize| match flip[i] {
-                    3 => upper[i],
-                    1 => lower[i],
-                    _ => u[i],
-                };
-                let mut cost = 0.0 as Real;
-                for j in 0..M {
-                    cost += residual[j] * residual[j];
-                }
-                for &i in moving {
-                    let d = projected(i) - pref[i];
-                    cost += columns.penalty[i] * d * d;
-                }
-                let incumbent = match best {
-                    Some(b) => b.0,
-                    None => objective(&start.0),
-                };
-                if !(incumbent <= cost) {
-                    let mut point = u;
-                    let mut point_side = side;
-                    for c in 0..nf {
-                        let i = free[c];
-                        if flip[i] != 0 {
-                            point[i] = projected(i);
-                            point_side[i] = flip[i] - 2;
-                        }
-                    }
-                    best = Some((cost, point, point_side));
-                } else if best.is_none() {
-                    best = Some((incumbent, start.0, start.1));
-                }
-                if wrong < fewest_wrong {
-                    fewest_wrong = wrong;
-                    backup = BACKUP_SWEEPS;
-                } else if !frees {
-                    // Holding only: the free set shrinks, which cannot go on for ever.
-                } else if backup > 0 {
-                    backup -= 1;
-                } else {
-                    // Stalled: the primal method from the best feasible point.
-                    pivoting = false;
-                    (u, side) = best.map_or(start, |b| (b.1, b.2));
-                    continue;
-                }
-                for &i in moving {
-                    if flip[i] != 0 {
-                        side[i] = flip[i] - 2;
-                        u[i] = match side[i] {
-                            1 => upper[i],
-                            -1 => lower[i],
-                            _ => u[i],
-                        };
-                    }
-                }
-                continue;
-            }
-            // Primal active set: the longest step toward the solution that stays
-            // feasible; a blocking actuator is held on the bound it meets.
-            let mut alpha = 1.0 as Real;
-            let mut blocking: Option<(usize, i8)> = None;
+            // The Newton point's unclamped positions `s(w_N)` (the free actuators' are the
+            // subproblem's solution) and the optimality conditions: every free actuator
+            // within its bounds, every held one's multiplier of the right sign. Those that
+            // fail them are the ones whose roles change between `w_k` and `w_N`.
             for c in 0..nf {
-                let i = free[c];
-                let target_u = solution[c];
-                let (bound, s) = if target_u > upper[i] {
-                    (upper[i], 1)
-                } else if target_u < lower[i] {
-                    (lower[i], -1)
-                } else {
-                    continue;
-                };
-                let ratio = (bound - u[i]) / (target_u - u[i]);
-                let ratio = if ratio.is_finite() {
-                    ratio.max(0.0)
-                } else {
-                    0.0
-                };
-                if ratio < alpha {
-                    alpha = ratio;
-                    blocking = Some((i, s));
-                }
+                s_new[free[c]] = solution[c];
             }
-            if let Some((k, s)) = blocking {
-                for c in 0..nf {
-                    let i = free[c];
-                    u[i] = within(u[i] + alpha * (solution[c] - u[i]), lower[i], upper[i]);
-                }
-                u[k] = if s > 0 { upper[k] } else { lower[k] };
-                side[k] = s;
-                continue;
-            }
-            for c in 0..nf {
-                let i = free[c];
-                u[i] = within(solution[c], lower[i], upper[i]);
-            }
-            // In exact arithmetic every freeing lowers the cost of the next subproblem
-            // solution; where rounding (single precision) makes a multiplier's sign wrong
-            // it does not, and freeing on would cycle: the point is optimal to rounding.
-            // The cost from the dual: `‖w‖² + γ ‖W_u (u − u_pref)‖²`.
-            let cost = cost_at(&dual, &u);
-            if !(cost < last_solution_cost) {
-                status = AllocationStatus::Converged;
-                break;
-            }
-            last_solution_cost = cost;
-            let mut most_negative = 0.0 as Real;
-            let mut release: Option<usize> = None;
-            let mut overflow = false;
+            let (mut wrong, mut overflow) = (0_usize, false);
             for &i in moving {
                 if side[i] == 0 {
+                    if s_new[i] > upper[i] || s_new[i] < lower[i] {
+                        crossing[wrong] = i;
+                        wrong += 1;
+                    }
                     continue;
                 }
                 let (lambda, tolerance) = multiplier(i, u[i], side[i], &dual);
@@ -745,43 +604,120 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                     overflow = true;
                     break;
                 }
-                if lambda < -tolerance && lambda < most_negative {
-                    most_negative = lambda;
-                    release = Some(i);
+                // `s = u − g / p` with the gradient `g` (`λ = ±g`).
+                let g = if side[i] < 0 { lambda } else { -lambda };
+                s_new[i] = u[i] - g * columns.d_inv[i] * columns.d_inv[i];
+                if lambda < -tolerance {
+                    crossing[wrong] = i;
+                    wrong += 1;
                 }
             }
             if overflow {
                 status = AllocationStatus::Degenerate;
                 break;
             }
-            match release {
-                Some(i) => side[i] = 0,
-                None => {
-                    status = AllocationStatus::Converged;
-                    break;
+            if wrong == 0 {
+                for c in 0..nf {
+                    u[free[c]] = solution[c];
+                }
+                dual_now = Some(dual);
+                status = AllocationStatus::Converged;
+                break;
+            }
+            // The step along `d = w_N − w_k` that maximizes the dual; whole for the first
+            // solve and wherever the dual still rises at the Newton point.
+            let t = match dual_now {
+                None => 1.0,
+                Some(w0) => {
+                    let line = Line {
+                        s: &s_now,
+                        s_new: &s_new,
+                        side: &side,
+                        u: &u,
+                        lower: &lower,
+                        upper: &upper,
+                        penalty: &columns.penalty,
+                    };
+                    match line.step(moving, &crossing[..wrong], &w0, &dual, &mut scratch) {
+                        Some(t) => t,
+                        None => {
+                            // No ascent left to resolve (rounding): optimal to rounding.
+                            status = AllocationStatus::Converged;
+                            stalled = true;
+                            break;
+                        }
+                    }
+                }
+            };
+            // The new iterate: `w_{k+1} = w_k + t d`, its unclamped positions, their
+            // values limited to the bounds and the roles. A whole step changes only the
+            // crossing actuators' roles (each of them: the conditions above).
+            let new_role = |s: Real, i: usize| {
+                if s <= lower[i] {
+                    (lower[i], -1)
+                } else if s >= upper[i] {
+                    (upper[i], 1)
+                } else {
+                    (s, 0)
+                }
+            };
+            let mut changed = false;
+            if t == 1.0 {
+                s_now = s_new;
+                for &i in &crossing[..wrong] {
+                    let (position, role) = new_role(s_now[i], i);
+                    changed |= role != side[i];
+                    (u[i], side[i]) = (position, role);
+                }
+            } else {
+                for &i in moving {
+                    let s = s_now[i] + t * (s_new[i] - s_now[i]);
+                    let (position, role) = new_role(s, i);
+                    changed |= role != side[i];
+                    (u[i], side[i], s_now[i]) = (position, role, s);
                 }
             }
-        }
-        if pivoting && status != AllocationStatus::Converged {
-            // Stopped while pivoting: the best feasible point met (at worst the start).
-            (u, side) = best.map_or(start, |b| (b.1, b.2));
-        } else if !pivoting {
-            // The primal method never raises the cost in exact arithmetic, and its start
-            // is no worse than the step's; where single precision does not resolve the
-            // subproblem's dual, the end can be worse than either (the costs of the
-            // pivoting's iterates come from the dual too). Measured directly, the lowest
-            // of the three is kept (the primal start, the best pivoting point, is where
-            // `best` stopped changing).
-            let primal_start = best.map_or(start, |b| (b.1, b.2));
-            let mut lowest = objective(&u);
-            for candidate in [primal_start, start] {
-                let cost = objective(&candidate.0);
-                if cost < lowest {
-                    lowest = cost;
-                    (u, side) = candidate;
+            // The roles unchanged, or the dual moved by no more than its rounding: in
+            // exact arithmetic the dual rises at every step and neither happens; with its
+            // rounding (single precision at the thrust limit, README "Flight computer")
+            // the roles alternate about one dual point, which is optimal to rounding.
+            let mut dual_moved = true;
+            let mut w_next = dual;
+            if let Some(w0) = dual_now {
+                let (mut step, mut size) = (0.0 as Real, 0.0 as Real);
+                for j in 0..M {
+                    w_next[j] = w0[j] + t * (dual[j] - w0[j]);
+                    let (moved, at) = ((w_next[j] - w0[j]).abs(), w_next[j].abs());
+                    if moved > step {
+                        step = moved;
+                    }
+                    if at > size {
+                        size = at;
+                    }
                 }
+                dual_moved = step > 8.0 * Real::EPSILON * size;
+            }
+            dual_now = Some(w_next);
+            if !changed || !dual_moved {
+                status = AllocationStatus::Converged;
+                stalled = true;
+                break;
             }
         }
+        if status != AllocationStatus::Converged || stalled {
+            // Stopped before the optimum (the cap, or a stall the dual's rounding makes):
+            // the last iterate, feasible, or the start if that costs less, both costs
+            // formed directly; after an overflow, the start.
+            let last_is_better =
+                status != AllocationStatus::Degenerate && objective(&u) < objective(&start.0);
+            if !last_is_better {
+                (u, side) = start;
+            }
+        }
+        self.last_dual = match (status, dual_now) {
+            (AllocationStatus::Degenerate, _) | (_, None) => [Real::NAN; M],
+            (_, Some(w)) => w,
+        };
         // Outputs.
         let mut command = SVector::<Real, N>::zeros();
         let (lower, upper) = (bound_lo, bound_hi);
@@ -904,6 +840,132 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
         }
         if zero == 0.0 {
             Some((x, w))
+        } else {
+            None
+        }
+    }
+}
+
+/// Scratch of [`Line::step`], formed once per allocation step: the crossings (an
+/// actuator entering or leaving the inside of its bounds along the step) in time order.
+struct LineSearchScratch<const N: usize> {
+    times: [[Real; 2]; N],
+    events: [[u16; 2]; N],
+}
+
+impl<const N: usize> LineSearchScratch<N> {
+    fn new() -> Self {
+        Self {
+            times: [[0.0; 2]; N],
+            events: [[0; 2]; N],
+        }
+    }
+}
+
+/// The dual's line from `w_k` to the Newton point `w_N`: the actuators' unclamped
+/// positions at both ends (`s_i(t) = s_i + t (s_new,i − s_i)`), their roles and positions
+/// at `w_k`, their bounds and `p_i = γ w_u,i²`.
+struct Line<'a, const N: usize> {
+    s: &'a [Real; N],
+    s_new: &'a [Real; N],
+    side: &'a [i8; N],
+    u: &'a [Real; N],
+    lower: &'a [Real; N],
+    upper: &'a [Real; N],
+    penalty: &'a [Real; N],
+}
+
+impl<const N: usize> Line<'_, N> {
+    /// The step `t ∈ (0, 1]` along `d = w_N − w_k` that maximizes the dual (module
+    /// header): the root of its derivative
+    /// `φ'(t) = (1 − t) q − Σ_i p_i Δs_i (u_i(t) − u_i^L(t))`, with `u_i(t)` the
+    /// unclamped position limited to the bounds and `u_i^L(t)` the linear model's (free
+    /// actuators unclamped, held ones on their bounds), `q = dᵀd + Σ_F p_i Δs_i²`. Only
+    /// the actuators whose roles differ at the two ends (`crossing`) add to the sum.
+    /// `φ'(1) ≥ 0`: the whole step. Otherwise `φ'` is linear between the crossings, its
+    /// slope `−(dᵀd + Σ p_i Δs_i²)` over the actuators strictly inside their bounds;
+    /// the crossings are sorted and walked until `φ'` changes sign. `None` if the
+    /// direction is not one of ascent (rounding).
+    fn step<const M: usize>(
+        &self,
+        moving: &[usize],
+        crossing: &[usize],
+        w0: &[Real; M],
+        w_newton: &[Real; M],
+        scratch: &mut LineSearchScratch<N>,
+    ) -> Option<Real> {
+        let ds = |i: usize| self.s_new[i] - self.s[i];
+        let mut at_one = 0.0 as Real;
+        for &i in crossing {
+            let x = self.s_new[i];
+            let linear = if self.side[i] == 0 { x } else { self.u[i] };
+            at_one -= self.penalty[i] * ds(i) * (within(x, self.lower[i], self.upper[i]) - linear);
+        }
+        if !(at_one < 0.0) {
+            return Some(1.0);
+        }
+        let mut q = 0.0 as Real;
+        for j in 0..M {
+            let d = w_newton[j] - w0[j];
+            q += d * d;
+        }
+        for &i in moving {
+            if self.side[i] == 0 {
+                q += self.penalty[i] * ds(i) * ds(i);
+            }
+        }
+        if !(q > 0.0 && q.is_finite()) {
+            return None;
+        }
+        // The crossings in [0, 1), insertion-sorted: time, and the actuator's place in
+        // `crossing` times 2, plus 1 when it enters.
+        let times = scratch.times.as_flattened_mut();
+        let events = scratch.events.as_flattened_mut();
+        let mut count = 0;
+        for (c, &i) in crossing.iter().enumerate() {
+            let d = ds(i);
+            if d == 0.0 {
+                continue;
+            }
+            let (t_lo, t_hi) = (
+                (self.lower[i] - self.s[i]) / d,
+                (self.upper[i] - self.s[i]) / d,
+            );
+            let (enter, leave) = if d > 0.0 { (t_lo, t_hi) } else { (t_hi, t_lo) };
+            let inside = self.side[i] == 0;
+            for (t, event, happens) in [
+                (enter, 2 * c + 1, !inside && enter >= 0.0),
+                (leave, 2 * c, inside || enter >= 0.0),
+            ] {
+                if happens && (0.0..1.0).contains(&t) && count < times.len() {
+                    let mut k = count;
+                    while k > 0 && times[k - 1] > t {
+                        times[k] = times[k - 1];
+                        events[k] = events[k - 1];
+                        k -= 1;
+                    }
+                    times[k] = t;
+                    events[k] = event as u16;
+                    count += 1;
+                }
+            }
+        }
+        let (mut t_a, mut f_a, mut curvature) = (0.0 as Real, q, q);
+        for k in 0..count {
+            let f_b = f_a - curvature * (times[k] - t_a);
+            if !(f_b > 0.0) {
+                break;
+            }
+            let c = usize::from(events[k]) / 2;
+            let Some(&i) = crossing.get(c) else { break };
+            let change = self.penalty[i] * ds(i) * ds(i);
+            curvature += if events[k] % 2 == 1 { change } else { -change };
+            (t_a, f_a) = (times[k], f_b);
+        }
+        // The root on the last piece reached.
+        let t = t_a + f_a / curvature;
+        if t.is_finite() && t > 0.0 {
+            Some(if t < 1.0 { t } else { 1.0 })
         } else {
             None
         }
