@@ -533,6 +533,16 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
         // are `u(w_k)` and its roles. The start is the last step's dual where there is one
         // (the positions and roles it gives with this step's bounds), else the roles and
         // commands of the last step, whose first Newton step is then taken whole.
+        // An unclamped position limited to actuator `i`'s bounds, and its role there.
+        let new_role = |s: Real, i: usize| {
+            if s <= lower[i] {
+                (lower[i], -1)
+            } else if s >= upper[i] {
+                (upper[i], 1)
+            } else {
+                (s, 0)
+            }
+        };
         let mut dual_now: Option<[Real; M]> = None;
         let mut s_now = [0.0 as Real; N];
         if self.last_dual.iter().all(|w| w.is_finite()) {
@@ -542,13 +552,7 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                     y += columns.scaled[i][j] * self.last_dual[j];
                 }
                 let s = pref[i] + columns.d_inv[i] * y;
-                (u[i], side[i]) = if s <= lower[i] {
-                    (lower[i], -1)
-                } else if s >= upper[i] {
-                    (upper[i], 1)
-                } else {
-                    (s, 0)
-                };
+                (u[i], side[i]) = new_role(s, i);
                 s_now[i] = s;
             }
             dual_now = Some(self.last_dual);
@@ -652,15 +656,6 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
             // The new iterate: `w_{k+1} = w_k + t d`, its unclamped positions, their
             // values limited to the bounds and the roles. A whole step changes only the
             // crossing actuators' roles (each of them: the conditions above).
-            let new_role = |s: Real, i: usize| {
-                if s <= lower[i] {
-                    (lower[i], -1)
-                } else if s >= upper[i] {
-                    (upper[i], 1)
-                } else {
-                    (s, 0)
-                }
-            };
             let mut changed = false;
             if t == 1.0 {
                 s_now = s_new;
