@@ -83,10 +83,11 @@
 //! roles and taking the first step from its dual with the line search generalized to
 //! roles that are not the dual's (README "Flight computer"): 1 360 more instructions in
 //! the median step on the Cortex-M4F (the start's positions are formed every step), and
-//! twice the iterations in the hover of `cargo bench -p sim-cli --bench fbw_step` (2.2
-//! against 1.0, 4.2 against 1.9 µs), but the largest step of the checked PIL flight
-//! 39 240 against 44 440 instructions and of the headwind transition 45 640 against
-//! 50 600.
+//! a slower hover in `cargo bench -p sim-cli --bench fbw_step` (4.2–5.5 µs against one
+//! run of 1.9 µs; there this start takes 2.2 iterations a step, the block-pivoting
+//! allocator's start from the last roles 1.0), but the largest step of the checked PIL
+//! flight 39 240 against 44 440 instructions and of the headwind transition 45 640
+//! against 50 600.
 //!
 //! # Failed actuators and bad data
 //! - `failed[i]`: the actuator is removed from the problem and held at its position
