@@ -34,9 +34,12 @@
 //! QR-factorized by Givens rotations of the n_F rows of `Ãᵀ` into the identity: cost
 //! O(n_F M²) rather than the primal O(M n_F²), the same condition number, no normal
 //! equations, R never singular; then `Rᵀ z = e` (as `Kᵀ [0; e] = e`) and `R w = z`.
-//! The QR of an iteration starts from the factor saved after the leading rows (in
-//! index order, eight at a time) that its free set shares with the last iteration's:
-//! an iteration that swaps tilts rotates only the rows from the first changed one on.
+//! The QR of an iteration starts from the factor saved (eight rows at a time) within
+//! the rows of the last iteration's factor that come before the first actuator the new
+//! free set no longer has, rotates in the later ones it keeps and then the actuators
+//! that joined, in any index order (`R` is the same up to rounding): an iteration that
+//! only frees actuators rotates in just those, and actuators that join go last, where
+//! leaving again costs least.
 //! The scaled columns `W_v b_i` and `1/(√γ w_u,i)` are formed once per step, and the
 //! rotations of one row are unrolled over the `M` columns (README "Flight computer"
 //! has the instructions on the Cortex-M4F). The dual is the weighted request residual,
@@ -79,8 +82,9 @@
 //! take one iteration). Without one (the first step, after [`WlsAllocator::reset`] or an
 //! overflow) the actuators that ended on a bound in the previous call start held on that
 //! bound, free ones at their previous command (clamped into the new bounds), and the
-//! first Newton step is taken whole. Measured against starting from the last step's
-//! roles and taking the first step from its dual with the line search generalized to
+//! first Newton step is taken whole. Measured (on the build before the cheaper QR
+//! bookkeeping and line search of README "Flight computer") against starting from the
+//! last step's roles and taking the first step from its dual with the line search generalized to
 //! roles that are not the dual's (README "Flight computer"): 1 360 more instructions in
 //! the median step on the Cortex-M4F (the start's positions are formed every step), and
 //! a slower hover in `cargo bench -p sim-cli --bench fbw_step` (4.2–5.5 µs against one
@@ -388,7 +392,13 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
         let mut side = [0_i8; N];
         let mut column_ok = [true; N];
         for i in 0..N {
-            column_ok[i] = (0..M).all(|j| b[(j, i)].is_finite());
+            // Every entry finite: `x · 0` is 0 for finite `x`, NaN otherwise (one
+            // comparison per column rather than one per entry).
+            let mut zero = 0.0 as Real;
+            for j in 0..M {
+                zero += b[(j, i)] * 0.0;
+            }
+            column_ok[i] = zero == 0.0;
             let pos = limits.position[i];
             let hold = if pos.is_finite() { pos } else { 0.0 };
             let Some((lo, hi)) = limits.step_bounds(i, dt_s) else {
@@ -583,18 +593,16 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                     }
                 }
             }
-            let Some((solution, dual)) = Self::solve_free(columns, factors, &free, nf, &e, &pref)
-            else {
-                status = AllocationStatus::Degenerate;
-                break;
-            };
             // The Newton point's unclamped positions `s(w_N)` (the free actuators' are the
             // subproblem's solution) and the optimality conditions: every free actuator
             // within its bounds, every held one's multiplier of the right sign. Those that
             // fail them are the ones whose roles change between `w_k` and `w_N`.
-            for c in 0..nf {
-                s_new[free[c]] = solution[c];
-            }
+            let Some(dual) =
+                Self::solve_free(columns, factors, &free[..nf], &side, &e, &pref, &mut s_new)
+            else {
+                status = AllocationStatus::Degenerate;
+                break;
+            };
             let (mut wrong, mut overflow) = (0_usize, false);
             for &i in moving {
                 if side[i] == 0 {
@@ -622,8 +630,8 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                 break;
             }
             if wrong == 0 {
-                for c in 0..nf {
-                    u[free[c]] = solution[c];
+                for &i in &free[..nf.min(N)] {
+                    u[i] = s_new[i];
                 }
                 dual_now = Some(dual);
                 status = AllocationStatus::Converged;
@@ -643,7 +651,7 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                         upper: &upper,
                         penalty: &columns.penalty,
                     };
-                    match line.step(moving, &crossing[..wrong], &w0, &dual, &mut scratch) {
+                    match line.step(&factors.last, &crossing[..wrong], &w0, &dual, &mut scratch) {
                         Some(t) => t,
                         None => {
                             // No ascent left to resolve (rounding): optimal to rounding.
@@ -745,19 +753,20 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
             }
         }
         let mut achieved = SVector::<Real, M>::zeros();
-        let mut unachieved = SVector::<Real, M>::zeros();
-        for j in 0..M {
-            let mut sum = 0.0;
-            for i in 0..N {
-                if column_ok[i] {
-                    sum += b[(j, i)] * (command[i] - o[i]);
+        for i in 0..N {
+            if column_ok[i] {
+                let moved = command[i] - o[i];
+                for j in 0..M {
+                    achieved[j] += b[(j, i)] * moved;
                 }
             }
-            achieved[j] = sum;
+        }
+        let mut unachieved = SVector::<Real, M>::zeros();
+        for j in 0..M {
             unachieved[j] = if ignored_axes[j] {
                 0.0
             } else {
-                request[j] - sum
+                request[j] - achieved[j]
             };
         }
         Allocation {
@@ -773,7 +782,7 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
         }
     }
 
-    /// Least-squares solution over the free actuators `free[..nf]` (module header), in
+    /// Least-squares solution over the free actuators `free` (module header), in
     /// its dual form: with `A = W_v B_F`, `D = √γ W_u,F`, `x = p + D⁻¹ y` and
     /// `c = W_v (target − B_X u_X)` (the held actuators `X` at their bounds),
     ///
@@ -786,18 +795,19 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
     /// (which is already triangular; [`PrefixFactors`]): `O(n_F M²)` instead of the
     /// primal's `O(M n_F²)`, with the same condition number (`√(1 + σ_max(Ã)²)`) and no
     /// normal equations. With `K = Q R`, `Kᵀ f = e` gives `Rᵀ (Qᵀ f) = e`, so `w` follows
-    /// from `R` and `e` (formed by the caller) by two triangular solves. `None` if
-    /// anything overflowed.
+    /// from `R` and `e` (formed by the caller) by two triangular solves. The solution
+    /// goes to the free actuators' places of `solution`, the dual `w` is returned;
+    /// `None` if anything overflowed.
     fn solve_free(
         columns: &ScaledColumns<M, N>,
         factors: &mut PrefixFactors<M, N>,
-        free: &[usize; N],
-        nf: usize,
+        free: &[usize],
+        side: &[i8; N],
         e: &[Real; M],
         pref: &[Real; N],
-    ) -> Option<([Real; N], [Real; M])> {
-        let nf = nf.min(N);
-        let r = factors.factor(columns, &free[..nf]);
+        solution: &mut [Real; N],
+    ) -> Option<[Real; M]> {
+        let r = factors.factor(columns, free, side);
         // Rᵀ z = e (z = Q₁ᵀ f, since Kᵀ f = e), then R w = z.
         let mut z = [0.0 as Real; M];
         for j in 0..M {
@@ -815,27 +825,24 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
             }
             w[j] = acc / r[j][j];
         }
-        // x = p + D⁻¹ Ãᵀ w.
-        let mut x = [0.0 as Real; N];
-        for c in 0..nf {
-            let i = free[c];
+        // x = p + D⁻¹ Ãᵀ w, written at the free actuators' places of `solution`. Every
+        // entry finite: `v · 0` is 0 for finite `v`, NaN otherwise.
+        let mut zero = 0.0 as Real;
+        for &i in free {
             let row = &columns.scaled[i];
             let mut y = 0.0 as Real;
             for j in 0..M {
                 y += row[j] * w[j];
             }
-            x[c] = pref[i] + columns.d_inv[i] * y;
-        }
-        // Every entry finite: `v · 0` is 0 for finite `v`, NaN otherwise.
-        let mut zero = 0.0 as Real;
-        for v in &x[..nf] {
-            zero += v * 0.0;
+            let x = pref[i] + columns.d_inv[i] * y;
+            solution[i] = x;
+            zero += x * 0.0;
         }
         for v in &w {
             zero += v * 0.0;
         }
         if zero == 0.0 {
-            Some((x, w))
+            Some(w)
         } else {
             None
         }
@@ -876,15 +883,18 @@ impl<const N: usize> Line<'_, N> {
     /// header): the root of its derivative
     /// `φ'(t) = (1 − t) q − Σ_i p_i Δs_i (u_i(t) − u_i^L(t))`, with `u_i(t)` the
     /// unclamped position limited to the bounds and `u_i^L(t)` the linear model's (free
-    /// actuators unclamped, held ones on their bounds), `q = dᵀd + Σ_F p_i Δs_i²`. Only
-    /// the actuators whose roles differ at the two ends (`crossing`) add to the sum.
+    /// actuators unclamped, held ones on their bounds), `q = dᵀd + Σ_F p_i Δs_i²` over
+    /// the free set `F` of `w_k`: `p_i Δs_i² = (ã_iᵀ d)²` with `ã_i` the row of `Ãᵀ`, so
+    /// `q = ‖R d‖²` with the free subproblem's factor `r` (`RᵀR = Ã_F Ã_Fᵀ + I`), `M²/2`
+    /// products instead of a pass over the free actuators. Only the actuators whose
+    /// roles differ at the two ends (`crossing`) add to the sum.
     /// `φ'(1) ≥ 0`: the whole step. Otherwise `φ'` is linear between the crossings, its
     /// slope `−(dᵀd + Σ p_i Δs_i²)` over the actuators strictly inside their bounds;
     /// the crossings are sorted and walked until `φ'` changes sign. `None` if the
     /// direction is not one of ascent (rounding).
     fn step<const M: usize>(
         &self,
-        moving: &[usize],
+        r: &[[Real; M]; M],
         crossing: &[usize],
         w0: &[Real; M],
         w_newton: &[Real; M],
@@ -900,15 +910,17 @@ impl<const N: usize> Line<'_, N> {
         if !(at_one < 0.0) {
             return Some(1.0);
         }
+        let mut d = [0.0 as Real; M];
+        for j in 0..M {
+            d[j] = w_newton[j] - w0[j];
+        }
         let mut q = 0.0 as Real;
         for j in 0..M {
-            let d = w_newton[j] - w0[j];
-            q += d * d;
-        }
-        for &i in moving {
-            if self.side[i] == 0 {
-                q += self.penalty[i] * ds(i) * ds(i);
+            let mut rd = 0.0 as Real;
+            for k in j..M {
+                rd += r[j][k] * d[k];
             }
+            q += rd * rd;
         }
         if !(q > 0.0 && q.is_finite()) {
             return None;
@@ -1024,14 +1036,20 @@ const ROWS_PER_SAVED_FACTOR: usize = 8;
 /// factored again every iteration).
 const SAVED_FACTORS: usize = 3;
 
-/// The triangular factors `R` of `K = [Ãᵀ; I]` of the last free set factored in this
-/// step, saved after every [`ROWS_PER_SAVED_FACTOR`] rows, so that the next iteration's
-/// QR starts from the last one saved within the rows it shares with the last set (the
-/// free actuators, in index order, before the first that changed).
+/// The triangular factor `R` of `K = [Ãᵀ; I]` of the last free set factored in this
+/// step, with the order its rows were rotated in and the factors saved after every
+/// [`ROWS_PER_SAVED_FACTOR`] of them. The next free set keeps the rows before the first
+/// one it no longer has: the QR starts from the last factor saved within them (from the
+/// whole last factor where no row left), rotates in the later rows it keeps, in their
+/// order, and then the rows that joined. Rows may be rotated in in any order (`R` is the
+/// same up to rounding), so actuators that join go last: an iteration that only frees
+/// actuators rotates in just those, whatever their indices.
 struct PrefixFactors<const M: usize, const N: usize> {
     rows: [usize; N],
     count: usize,
+    member: [bool; N],
     saved: [[[Real; M]; M]; SAVED_FACTORS],
+    last: [[Real; M]; M],
 }
 
 impl<const M: usize, const N: usize> PrefixFactors<M, N> {
@@ -1039,46 +1057,81 @@ impl<const M: usize, const N: usize> PrefixFactors<M, N> {
         Self {
             rows: [usize::MAX; N],
             count: 0,
+            member: [false; N],
             saved: [[[0.0; M]; M]; SAVED_FACTORS],
+            last: identity(),
         }
     }
 
-    /// `R` of the free actuators `free` (upper triangular, positive diagonal): the saved
-    /// factor of the rows shared with the last call reused, the others rotated into it
-    /// by Givens rotations.
-    fn factor(&mut self, columns: &ScaledColumns<M, N>, free: &[usize]) -> [[Real; M]; M] {
-        let shared = free
+    /// `R` of the free actuators `free` (upper triangular, positive diagonal), whose
+    /// roles are `side` (0: free): the saved factor of the rows kept from the last call
+    /// reused, the others rotated into it by Givens rotations.
+    fn factor(
+        &mut self,
+        columns: &ScaledColumns<M, N>,
+        free: &[usize],
+        side: &[i8; N],
+    ) -> &[[Real; M]; M] {
+        let count = self.count.min(N);
+        let is_free = |i: usize| side.get(i) == Some(&0);
+        let kept = self.rows[..count]
             .iter()
-            .zip(self.rows.iter().take(self.count))
-            .take_while(|(a, b)| a == b)
+            .take_while(|&&i| is_free(i))
             .count();
-        let reused = (shared / ROWS_PER_SAVED_FACTOR).min(SAVED_FACTORS);
-        let start = reused * ROWS_PER_SAVED_FACTOR;
-        let mut r = match reused.checked_sub(1).and_then(|k| self.saved.get(k)) {
-            Some(r) => *r,
-            None => {
-                let mut identity = [[0.0 as Real; M]; M];
-                for (j, r_j) in identity.iter_mut().enumerate() {
-                    r_j[j] = 1.0;
-                }
-                identity
-            }
+        let start = if kept == count {
+            count
+        } else {
+            let reused = (kept / ROWS_PER_SAVED_FACTOR).min(SAVED_FACTORS);
+            self.last = match reused.checked_sub(1).and_then(|k| self.saved.get(k)) {
+                Some(r) => *r,
+                None => identity(),
+            };
+            reused * ROWS_PER_SAVED_FACTOR
         };
-        for (c, &i) in free.iter().enumerate().skip(start) {
-            let mut row = columns.scaled[i];
-            rotate_row_into(&mut r, &mut row);
-            if let Some(name) = self.rows.get_mut(c) {
-                *name = i;
+        // The new order, in place: the rows up to `start`, the later rows kept, those
+        // that joined.
+        let mut n = start;
+        for c in start..count {
+            let i = self.rows[c];
+            if is_free(i) {
+                self.rows[n] = i;
+                n += 1;
+            } else if let Some(m) = self.member.get_mut(i) {
+                *m = false;
             }
-            if (c + 1) % ROWS_PER_SAVED_FACTOR == 0 {
-                if let Some(slot) = self.saved.get_mut((c + 1) / ROWS_PER_SAVED_FACTOR - 1) {
-                    *slot = r;
+        }
+        for &i in free {
+            if let Some(m) = self.member.get_mut(i) {
+                if !*m && n < N {
+                    *m = true;
+                    self.rows[n] = i;
+                    n += 1;
                 }
             }
         }
-        self.count = free.len();
-        r
+        for c in start..n {
+            let Some(mut row) = columns.scaled.get(self.rows[c]).copied() else {
+                continue;
+            };
+            rotate_row_into(&mut self.last, &mut row);
+            if (c + 1) % ROWS_PER_SAVED_FACTOR == 0 {
+                if let Some(slot) = self.saved.get_mut((c + 1) / ROWS_PER_SAVED_FACTOR - 1) {
+                    *slot = self.last;
+                }
+            }
+        }
+        self.count = n;
+        &self.last
     }
+}
+
+/// The `M × M` identity.
+fn identity<const M: usize>() -> [[Real; M]; M] {
+    let mut identity = [[0.0 as Real; M]; M];
+    for (j, r_j) in identity.iter_mut().enumerate() {
+        r_j[j] = 1.0;
+    }
+    identity
 }
 
 /// `x` limited to `[lo, hi]` for bounds known ordered and not NaN (the step bounds of
@@ -1100,7 +1153,7 @@ fn within(x: Real, lo: Real, hi: Real) -> Real {
 
 /// One Givens rotation of `row` into row `j` of the upper triangular `r`, eliminating
 /// `row[j]`; nothing if it is 0. `√(r² + a²)` directly (the FPU's square root); `hypot`
-/// where the squares overflow or underflow. Constant `j` (the unrolled calls of
+/// where the squares overflow. Constant `j` (the unrolled calls of
 /// [`rotate_row_into`]) lets the compiler unroll the row update.
 #[inline(always)]
 fn rotate_at<const M: usize>(j: usize, r: &mut [[Real; M]; M], row: &mut [Real; M]) {
@@ -1110,7 +1163,9 @@ fn rotate_at<const M: usize>(j: usize, r: &mut [[Real; M]; M], row: &mut [Real; 
     }
     let r_jj = r[j][j];
     let squares = r_jj * r_jj + a * a;
-    let h = if squares.is_normal() {
+    // `r_jj ≥ 1` (the rows are rotated into the identity), so the squares cannot
+    // underflow.
+    let h = if squares < Real::INFINITY {
         crate::math::sqrt(squares)
     } else {
         crate::math::hypot(r_jj, a)
