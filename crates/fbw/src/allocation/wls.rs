@@ -571,7 +571,8 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
         let start = (u, side);
         let mut s_new = [0.0 as Real; N];
         let mut crossing = [0_usize; N];
-        let mut scratch = LineSearchScratch::<N>::new();
+        // Formed at the first line search (a step that converges in one iteration has none).
+        let mut scratch: Option<LineSearchScratch<N>> = None;
         let mut iterations: u16 = 0;
         let mut status = AllocationStatus::IterationCap;
         let mut stalled = false;
@@ -651,7 +652,13 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                         upper: &upper,
                         penalty: &columns.penalty,
                     };
-                    match line.step(&factors.last, &crossing[..wrong], &w0, &dual, &mut scratch) {
+                    match line.step(
+                        &factors.last,
+                        &crossing[..wrong],
+                        &w0,
+                        &dual,
+                        scratch.get_or_insert_with(LineSearchScratch::new),
+                    ) {
                         Some(t) => t,
                         None => {
                             // No ascent left to resolve (rounding): optimal to rounding.
@@ -849,18 +856,27 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
     }
 }
 
-/// Scratch of [`Line::step`], formed once per allocation step: the crossings (an
-/// actuator entering or leaving the inside of its bounds along the step) in time order.
+/// Scratch of [`Line::step`], formed at the first line search of an allocation step: the
+/// crossings (an actuator entering or leaving the inside of its bounds along the step)
+/// in time order, as (time, event) pairs so that the insertion sort moves one entry per
+/// shift (README "Flight computer": 47 720 → 46 560 instructions in the largest step of
+/// the checked PIL flight).
 struct LineSearchScratch<const N: usize> {
-    times: [[Real; 2]; N],
-    events: [[u16; 2]; N],
+    crossings: [[Crossing; 2]; N],
+}
+
+/// A crossing of [`Line::step`]: its time on the line and the actuator's place in
+/// `crossing` times 2, plus 1 when it enters the inside of its bounds.
+#[derive(Clone, Copy)]
+struct Crossing {
+    t: Real,
+    event: u16,
 }
 
 impl<const N: usize> LineSearchScratch<N> {
     fn new() -> Self {
         Self {
-            times: [[0.0; 2]; N],
-            events: [[0; 2]; N],
+            crossings: [[Crossing { t: 0.0, event: 0 }; 2]; N],
         }
     }
 }
@@ -925,10 +941,8 @@ impl<const N: usize> Line<'_, N> {
         if !(q > 0.0 && q.is_finite()) {
             return None;
         }
-        // The crossings in [0, 1), insertion-sorted: time, and the actuator's place in
-        // `crossing` times 2, plus 1 when it enters.
-        let times = scratch.times.as_flattened_mut();
-        let events = scratch.events.as_flattened_mut();
+        // The crossings in [0, 1), insertion-sorted (after the earlier and equal ones).
+        let sorted = scratch.crossings.as_flattened_mut();
         let mut count = 0;
         for (c, &i) in crossing.iter().enumerate() {
             let d = ds(i);
@@ -945,30 +959,31 @@ impl<const N: usize> Line<'_, N> {
                 (enter, 2 * c + 1, !inside && enter >= 0.0),
                 (leave, 2 * c, inside || enter >= 0.0),
             ] {
-                if happens && (0.0..1.0).contains(&t) && count < times.len() {
-                    let mut k = count;
-                    while k > 0 && times[k - 1] > t {
-                        times[k] = times[k - 1];
-                        events[k] = events[k - 1];
-                        k -= 1;
+                if happens && (0.0..1.0).contains(&t) && count < sorted.len() {
+                    let mut at = count;
+                    while at > 0 && sorted[at - 1].t > t {
+                        sorted[at] = sorted[at - 1];
+                        at -= 1;
                     }
-                    times[k] = t;
-                    events[k] = event as u16;
+                    sorted[at] = Crossing {
+                        t,
+                        event: event as u16,
+                    };
                     count += 1;
                 }
             }
         }
         let (mut t_a, mut f_a, mut curvature) = (0.0 as Real, q, q);
-        for k in 0..count {
-            let f_b = f_a - curvature * (times[k] - t_a);
+        for &Crossing { t: t_k, event } in &sorted[..count] {
+            let f_b = f_a - curvature * (t_k - t_a);
             if !(f_b > 0.0) {
                 break;
             }
-            let c = usize::from(events[k]) / 2;
+            let c = usize::from(event) / 2;
             let Some(&i) = crossing.get(c) else { break };
             let change = self.penalty[i] * ds(i) * ds(i);
-            curvature += if events[k] % 2 == 1 { change } else { -change };
-            (t_a, f_a) = (times[k], f_b);
+            curvature += if event % 2 == 1 { change } else { -change };
+            (t_a, f_a) = (t_k, f_b);
         }
         // The root on the last piece reached.
         let t = t_a + f_a / curvature;
