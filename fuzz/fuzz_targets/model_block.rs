@@ -28,5 +28,11 @@ fuzz_target!(|data: &[u8]| {
     s.body.v_b_mps = Vector3::new(20.0, 1.0, -2.0);
     s.body.omega_b_radps = Vector3::new(0.3, -0.2, 0.1);
     s.rotor_speed_revps = [50.0; 8];
-    let _ = m.rate(&e, &s.to_vector(), &cmd, &faults, &Vector3::new(3.0, 0.0, 0.0));
+    let _ = m.rate(
+        &e,
+        &s.to_vector(),
+        &cmd,
+        &faults,
+        &Vector3::new(3.0, 0.0, 0.0),
+    );
 });
