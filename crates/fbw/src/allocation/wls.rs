@@ -631,7 +631,7 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                 break;
             }
             if wrong == 0 {
-                for &i in &free[..nf.min(N)] {
+                for &i in &free[..nf] {
                     u[i] = s_new[i];
                 }
                 dual_now = Some(dual);
