@@ -3,7 +3,9 @@
 //! steady-turn rate `r = g tan Φ / V` added [B 4.13].
 //!
 //! ```text
-//! Φ_r, Φ̇_r, Φ̈_r, Φ⃛_r  from a second-order reference model of the roll command (Θ alike)
+//! Φ_f = Φ_cmd / (τ_c s + 1)                      command filter (τ_c = 0: Φ_f = Φ_cmd)
+//! Φ_r, Φ̇_r, Φ̈_r  from a second-order reference model of Φ_f (Θ alike),
+//! Φ⃛_r = ω_n² (Φ̇_f − Φ̇_r) − 2 ζ ω_n Φ̈_r,  Φ̇_f = (Φ_cmd − Φ_f) / τ_c
 //! Φ̇_cmd = Φ̇_r + K_Φ (Φ_r − Φ) + K_iΦ ∫ (Φ_r − Φ) dt                  (Θ alike)
 //! ψ̇_cmd from the yaw-rate reference model (+ g tan Φ / V above the coordination speed)
 //! ω_ref = E(Φ, Θ) (Φ̇_cmd, Θ̇_cmd, ψ̇_cmd),   E = [[1, 0, −sin Θ],
@@ -18,6 +20,14 @@
 //! proportional and integral terms only remove the difference (aerodynamic moments, an
 //! allocation error), and the feed-forward sets the response independently of them
 //! (the extra feed-forward of [B 4.14]).
+//!
+//! The command filter makes the reference third order: a second-order model alone
+//! answers a command step with a step of angular acceleration, which actuators behind a
+//! lag cannot produce, so the airframe falls behind the feed-forward at the start of
+//! every step; the rate level's integral of that deficit has to be returned (its
+//! trim does not change), which it does by overshooting. With `τ_c` near the actuator
+//! lag the reference acceleration starts from zero and its jerk (the feed-forward of
+//! the lag, `τ_a ω̈_ref`) is finite. Its cost is about `τ_c` of added rise time.
 //!
 //! Anti-windup: the attitude integrals are clamped and frozen while the rate level
 //! reports its axis saturated. A non-finite attitude on an axis drops that axis' feedback
@@ -50,6 +60,9 @@ pub struct AttitudeLevelParams {
     /// delay in following the feed-forward is not fed back as an error (which would
     /// overshoot).
     pub rate_loop_lag_s: Real,
+    /// Time constant of the first-order filter of the roll and pitch commands ahead of
+    /// their reference models \[s\] (0: none; module header).
+    pub command_filter_s: Real,
 }
 
 /// What the attitude level computed in a step: the inputs of
@@ -76,7 +89,19 @@ pub struct AttitudeLevel {
     integral: [Real; 2],
     lagged: [Real; 2],
     lag_gain: Real,
+    filtered: [Real; 2],
+    filter_gain: Real,
     dt_s: Real,
+}
+
+/// `1 − e^{−dt/τ}`: the gain of a first-order lag of time constant `τ` over a step (1
+/// for `τ = 0`).
+fn lag_gain(dt_s: Real, tau_s: Real) -> Real {
+    if tau_s > 0.0 {
+        1.0 - crate::math::exp(-dt_s / tau_s)
+    } else {
+        1.0
+    }
 }
 
 fn euler_rate_to_body(roll_rad: Real, pitch_rad: Real) -> Matrix3<Real> {
@@ -97,6 +122,7 @@ impl AttitudeLevel {
             )?;
         }
         non_negative("rate_loop_lag_s", params.rate_loop_lag_s)?;
+        non_negative("attitude command_filter_s", params.command_filter_s)?;
         if !(params.turn_coordination_speed_mps > 0.0) {
             return Err(FbwError::InvalidParameter {
                 parameter: "turn_coordination_speed_mps",
@@ -113,11 +139,9 @@ impl AttitudeLevel {
             ],
             integral: [0.0; 2],
             lagged: [0.0; 2],
-            lag_gain: if params.rate_loop_lag_s > 0.0 {
-                1.0 - crate::math::exp(-dt_s / params.rate_loop_lag_s)
-            } else {
-                1.0
-            },
+            lag_gain: lag_gain(dt_s, params.rate_loop_lag_s),
+            filtered: [0.0; 2],
+            filter_gain: lag_gain(dt_s, params.command_filter_s),
             dt_s,
         })
     }
@@ -132,6 +156,7 @@ impl AttitudeLevel {
     pub fn reset(&mut self, roll_rad: Real, pitch_rad: Real, yaw_rate_radps: Real) {
         self.integral = [0.0; 2];
         self.lagged = [roll_rad, pitch_rad];
+        self.filtered = [roll_rad, pitch_rad];
         self.reference[0].reset(roll_rad);
         self.reference[1].reset(pitch_rad);
         self.reference[2].reset(yaw_rate_radps);
@@ -156,7 +181,20 @@ impl AttitudeLevel {
         let mut reference = [0.0; 2];
         for i in 0..2 {
             let m = &mut self.reference[i];
-            m.update(attitude_cmd_rad[i]);
+            let lim = m.params().command_limit;
+            // A non-finite command holds the filter's output (the model goes on to it).
+            let cmd = if attitude_cmd_rad[i].is_finite() {
+                attitude_cmd_rad[i].max(-lim).min(lim)
+            } else {
+                self.filtered[i]
+            };
+            self.filtered[i] += self.filter_gain * (cmd - self.filtered[i]);
+            let filtered_rate = if p.command_filter_s > 0.0 {
+                (cmd - self.filtered[i]) / p.command_filter_s
+            } else {
+                0.0
+            };
+            m.update(self.filtered[i]);
             reference[i] = m.value();
             valid[i] = attitude_rad[i].is_finite();
             self.lagged[i] += self.lag_gain * (m.value() - self.lagged[i]);
@@ -172,7 +210,8 @@ impl AttitudeLevel {
             }
             euler_rate[i] = m.rate() + p.kp_per_s[i] * e + self.integral[i];
             euler_accel[i] = m.acceleration();
-            euler_jerk[i] = m.jerk();
+            let w = m.params().natural_frequency_radps;
+            euler_jerk[i] = m.jerk() + w * w * filtered_rate;
         }
         let yaw = &mut self.reference[2];
         yaw.update(yaw_rate_cmd_radps);
@@ -223,6 +262,7 @@ mod tests {
                 integrator_limit_radps: [0.3, 0.3],
                 turn_coordination_speed_mps: 15.0,
                 rate_loop_lag_s: 0.0,
+                command_filter_s: 0.0,
             },
             0.01,
         )
@@ -243,6 +283,51 @@ mod tests {
         }
         assert!((roll - 0.2).abs() < 1e-3);
         assert!(peak < 0.2 * 1.01, "overshoot {peak}");
+    }
+
+    /// Flies a 0.2 rad roll step on an airframe whose angular acceleration follows the
+    /// command through the lag `tau` (integrated at 1 ms, the command held over each 10 ms
+    /// step), with the rate level's law `ω̇_ref + τ ω̈_ref + K_p (ω_ref − ω) + K_i ∫(ω_ref − ω)`
+    /// closed around it (K_p = 10/s, K_i = 20/s²); returns the largest attitude error
+    /// against the reference and the peak attitude.
+    fn roll_step(command_filter_s: Real, tau: Real) -> (Real, Real) {
+        let mut p = level().params;
+        p.ki_per_s2 = [0.0; 2];
+        p.command_filter_s = command_filter_s;
+        let mut l = AttitudeLevel::new(p, 0.01).unwrap();
+        let (mut roll, mut p_rate, mut accel, mut integral) = (0.0 as Real, 0.0, 0.0, 0.0);
+        let (mut worst, mut peak) = (0.0 as Real, 0.0 as Real);
+        for _ in 0..300 {
+            let out = l.update([0.2, 0.0], 0.0, [roll, 0.0], 0.0, &[false; 3]);
+            worst = worst.max((roll - out.attitude_ref_rad[0]).abs());
+            let error = out.rate_ref_radps[0] - p_rate;
+            integral += 20.0 * error * 0.01;
+            let u =
+                out.accel_ref_radps2[0] + tau * out.jerk_ref_radps3[0] + 10.0 * error + integral;
+            for _ in 0..10 {
+                roll += p_rate * 0.001;
+                p_rate += accel * 0.001;
+                accel += (u - accel) * 0.001 / tau;
+            }
+            peak = peak.max(roll);
+        }
+        (worst, peak)
+    }
+
+    #[test]
+    fn the_command_filter_makes_the_reference_one_a_lagged_airframe_can_follow() {
+        // A second-order model's acceleration steps with the command, which the lag
+        // cannot follow: the airframe falls behind and the rate integral, returned
+        // afterwards, overshoots. With the filter at the lag the reference is third order
+        // and the feed-forward (1 + τ s) ω̇_ref reproduces it on the lagged airframe.
+        let tau = 0.05;
+        let (unfiltered, peak_unfiltered) = roll_step(0.0, tau);
+        let (filtered, peak) = roll_step(tau, tau);
+        // Measured: error 0.057 rad and overshoot 10.5 % without the filter, 0.0088 rad
+        // and 0.3 % with it.
+        assert!(peak_unfiltered > 0.2 * 1.05, "{peak_unfiltered}");
+        assert!(filtered < 0.2 * unfiltered, "{filtered} vs {unfiltered}");
+        assert!(peak < 0.2 * 1.005, "overshoot {peak}");
     }
 
     #[test]

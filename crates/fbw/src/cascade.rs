@@ -3,7 +3,11 @@
 //!
 //! Each step:
 //! - the pitot airspeed goes through a first-order low-pass (the noise reduction of
-//!   METHODS §3.6);
+//!   METHODS §3.6) or, with `airspeed_observer_radps` > 0, through the
+//!   [`AirspeedObserver`] with the body-x acceleration of the accelerometer, pitch, pitch
+//!   rate and α ([`body_x_acceleration_mps2`]; a non-finite one reads as 0): the airspeed
+//!   of the inner loops in rate and attitude modes (velocity mode flies its level's
+//!   observer);
 //! - velocity mode: the [`VelocityLevel`] holds the airspeed and climb-rate commands
 //!   (the initial airspeed and 0 when NaN) from the pitot, the GPS ground speed along the
 //!   heading `v_N cos ψ + v_E sin ψ`, the barometer and the accelerometers; it commands
@@ -24,6 +28,8 @@
 //! sensors and the initial actuator positions given there. An invalid sensor is passed in
 //! as NaN; the fallbacks of the levels apply (module headers of
 //! [`crate::inner_loop`] and [`crate::velocity_level`]).
+use crate::airspeed_observer::{body_x_acceleration_mps2, AirspeedObserver};
+use crate::attitude_level::GRAVITY_MPS2;
 use crate::effectiveness::{ActuatorVector, ACTUATORS, MAX_ENGINES, TILT_OFFSET};
 use crate::filters::{Filter, LowPass};
 use crate::inner_loop::{InnerLoop, InnerLoopInput, InnerLoopOutput, InnerLoopParams, InnerMode};
@@ -71,6 +77,9 @@ pub struct CascadeParams {
     pub attitude_limit_rad: [Real; 2],
     /// Time constant of the pitot low-pass \[s\].
     pub airspeed_filter_time_constant_s: Real,
+    /// Bandwidth of the airspeed observer of the rate and attitude modes \[rad/s\] (0:
+    /// the low-pass instead; module header).
+    pub airspeed_observer_radps: Real,
 }
 
 /// The sensors of one step; NaN where a sensor has no valid sample.
@@ -148,6 +157,8 @@ pub struct Cascade {
     inner: InnerLoop,
     velocity: Option<VelocityLevel>,
     airspeed_filter: LowPass,
+    airspeed_observer: AirspeedObserver,
+    dt_s: Real,
     engagement: CascadeEngagement,
     engaged: bool,
     force_hold_n: [Real; 2],
@@ -179,6 +190,7 @@ impl Cascade {
             ("rate_limit_radps", params.rate_limit_radps[2]),
             ("attitude_limit_rad", params.attitude_limit_rad[0]),
             ("attitude_limit_rad", params.attitude_limit_rad[1]),
+            ("airspeed_observer_radps", params.airspeed_observer_radps),
         ] {
             crate::error::non_negative(parameter, x)?;
         }
@@ -187,6 +199,8 @@ impl Cascade {
             inner,
             velocity,
             airspeed_filter,
+            airspeed_observer: AirspeedObserver::default(),
+            dt_s,
             engagement: CascadeEngagement::default(),
             engaged: false,
             force_hold_n: [0.0; 2],
@@ -225,15 +239,22 @@ impl Cascade {
         self.last.as_ref()
     }
 
-    fn engage(&mut self, omega: &Vector3<Real>, raw_airspeed: Real) {
+    fn engage(&mut self, omega: &Vector3<Real>, raw_airspeed: Real, alpha_rad: Real) {
         let e = self.engagement;
-        self.airspeed_filter.reset(if raw_airspeed.is_finite() {
+        // The engagement's airspeed (the trim's) rather than the first pitot sample,
+        // whose noise would otherwise set the force to hold (the propellers' thrust at
+        // the wrong airspeed) for the rest of the flight.
+        let airspeed = if e.airspeed_mps.is_finite() {
+            e.airspeed_mps
+        } else if raw_airspeed.is_finite() {
             raw_airspeed
         } else {
             0.0
-        });
+        };
+        self.airspeed_filter.reset(airspeed);
+        self.airspeed_observer.reset(airspeed);
         self.inner
-            .reset(&e.actuators, omega, e.attitude_rad, raw_airspeed);
+            .reset(&e.actuators, omega, e.attitude_rad, airspeed, alpha_rad);
         let v = self.inner.virtual_controls(self.inner.commands());
         self.force_hold_n = [v[3], v[4]];
         self.trim_cos = cos(e.attitude_rad[0]) * cos(e.attitude_rad[1]);
@@ -258,13 +279,40 @@ impl Cascade {
         let attitude = [s.euler_rad[0], s.euler_rad[1]];
         let raw_airspeed = s.pitot_mps;
         if !self.engaged {
-            self.engage(&omega, raw_airspeed);
+            self.engage(&omega, raw_airspeed, s.alpha_rad);
         }
-        let airspeed = if raw_airspeed.is_finite() {
+        let mut airspeed = if raw_airspeed.is_finite() {
             self.airspeed_filter.update(raw_airspeed)
         } else {
             Real::NAN
         };
+        let w_v = self.params.airspeed_observer_radps;
+        if w_v > 0.0 {
+            let o = &mut self.airspeed_observer;
+            let alpha = if s.alpha_rad.is_finite() && s.alpha_rad.abs() < 1.0 {
+                s.alpha_rad
+            } else {
+                0.0
+            };
+            let accel = body_x_acceleration_mps2(
+                s.specific_force_b_mps2[0],
+                GRAVITY_MPS2,
+                s.euler_rad[1],
+                s.omega_b_radps[1],
+                o.airspeed_mps(),
+                alpha,
+            );
+            o.update(self.dt_s, crate::finite_or(accel, 0.0), raw_airspeed, w_v);
+            if !o.airspeed_mps().is_finite() {
+                // Overflowing inputs: restart from the low-pass (or the engagement's).
+                o.reset(crate::finite_or(airspeed, self.engagement.airspeed_mps));
+            }
+            // An invalid pitot sample stays invalid for the inner loops (they hold the
+            // last valid airspeed and report it).
+            if airspeed.is_finite() {
+                airspeed = o.airspeed_mps();
+            }
+        }
         let trim = self.engagement.attitude_rad;
         let velocity_out = self.velocity.as_mut().map(|vl| {
             let (achieved, requested) = match &self.last {
@@ -349,7 +397,6 @@ impl Cascade {
             self.force_hold_n[0],
             self.force_hold_n[1] * self.trim_cos / c,
         ];
-        let mut airspeed = airspeed;
         let mut preferred_speed_revps = [Real::NAN; MAX_ENGINES];
         if let Some(v) = &velocity_out {
             preferred_speed_revps = v.preferred_speed_revps;

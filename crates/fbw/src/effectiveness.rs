@@ -12,20 +12,35 @@
 //! # Engines
 //! Engine i tilts by δ about the unit axis `a_i` through its pivot `p_i`; at δ = 0 its
 //! thrust axis is `x0_i` and its hub sits at `p_i + l0_i`. With `R(δ)` the rotation about
-//! `a_i`, `x = R x0`, hub `h = p + R l0`, and `∂(R w)/∂δ = a × (R w)`. The propeller
-//! coefficients are quadratics in the advance ratio `J = v_ax / (n D)`,
-//! `v_ax = V (x · e_x)` (the pitot airspeed along body x projected on the thrust axis):
+//! `a_i`, `x = R x0`, hub `h = p + R l0`, and `∂(R w)/∂δ = a × (R w)`. The air arrives
+//! at every hub with the airspeed V from the direction of the angle of attack α
+//! (side-slip and the body rates left out): `v_air = −V ê`, `ê = (cos α, 0, sin α)`.
+//! Its component against the thrust axis is the axial inflow `v_ax = V (x · ê)`, the
+//! rest the edgewise flow `v_e = v_air + v_ax x` in the disc plane. The propeller
+//! coefficients are quadratics in the advance ratio `J = v_ax / (n D)`:
 //!
 //! ```text
 //! T = ρ D⁴ n² c_T(J),   Q = ρ D⁵ n² c_P(J) / (2π)
 //! ∂T/∂n = ρ D⁴ n (2 c_T − J c_T'),   ∂T/∂v_ax = ρ D³ n c_T'          (Q alike, D⁵/2π)
-//! F = T x,   M = (h − c) × F − s Q x                (s = +1 clockwise seen along x)
-//! ∂F/∂n = T_n x,   ∂F/∂δ = T_v (∂v_ax/∂δ) x + T (a × x)
-//! ∂M/∂n = (h − c) × ∂F/∂n − s Q_n x
+//! ∂v_ax/∂δ = V ((a × x) · ê),   ∂v_e/∂δ = V ((ê · (a × x)) x + (ê · x) (a × x))
+//! ```
+//! In the edgewise flow the plant's propeller (`fdm_core::propeller`, [B 3.20–3.21])
+//! makes an H-force along `v_e` and moves its thrust point towards the advancing blade,
+//! which below the cap `k μ < 1` is the hub moment
+//! `d × T x = s k T v_e / (2π n)` (the offset `d = s (k / (2π n)) x × v_e`):
+//!
+//! ```text
+//! H = h₀ n v_e,  h₀ = c_H ρ D³ / π          M_off = s k ρ D⁴ n c_T(J) v_e / (2π)
+//! F = T x + H,   M = (h − c) × F − s Q x + M_off          (s = +1 clockwise seen along x)
+//! ∂F/∂n = T_n x + h₀ v_e,   ∂F/∂δ = T_v (∂v_ax/∂δ) x + T (a × x) + h₀ n ∂v_e/∂δ
+//! ∂M/∂n = (h − c) × ∂F/∂n − s Q_n x + s k ρ D⁴ (c_T − J c_T') v_e / (2π)
 //! ∂M/∂δ = (a × (h − p)) × F + (h − c) × ∂F/∂δ − s (Q_v (∂v_ax/∂δ) x + Q (a × x))
+//!         + s k ρ D⁴ n (c_T' (∂v_ax/∂δ) / (n D) v_e + c_T ∂v_e/∂δ) / (2π)
 //! ```
 //! with `c` the CG. J is clamped to the range the coefficients were fitted on, and n to
-//! at least [`MIN_SPEED_FOR_ADVANCE_RATIO_REVPS`] inside J.
+//! at least [`MIN_SPEED_FOR_ADVANCE_RATIO_REVPS`] inside J. Beyond the cap
+//! (`k |v_e| ≥ π n D`) the offset moment and its derivatives are scaled by
+//! `π n D / (k |v_e|)`, so the offset stays at most half a diameter as in the plant.
 //!
 //! # Surfaces
 //! `M_j = q̂ S (b c_l,j, c̄ c_m,j, b c_n,j) δ_j`, `Z_j = −q̂ S c_L,j δ_j` [B 4.1] with the
@@ -92,6 +107,10 @@ pub struct EngineModel {
     pub tilt_max_rad: Real,
     /// Tilt rate limit \[rad/s\].
     pub tilt_rate_radps: Real,
+    /// Thrust-point offset gain k of the edgewise flow (0: none; module header).
+    pub thrust_offset_gain: Real,
+    /// H-force coefficient c_H of the edgewise flow (0: none; module header).
+    pub h_force_coefficient: Real,
 }
 
 /// One surface of the on-board model (module header).
@@ -137,8 +156,10 @@ pub struct VehicleModel {
 pub struct OperatingPoint {
     /// Actuator positions (rotor speeds, tilts, surfaces).
     pub actuators: ActuatorVector,
-    /// Airspeed along body x for the propellers \[m/s\] (≥ 0).
+    /// Airspeed the propellers see \[m/s\] (≥ 0).
     pub airspeed_mps: Real,
+    /// Angle of attack of that air \[rad\] (0 when unknown).
+    pub alpha_rad: Real,
     /// Corrected and faded surface dynamic pressure `q̂` \[Pa\].
     pub surface_dynamic_pressure_pa: Real,
 }
@@ -170,6 +191,8 @@ impl VehicleModel {
         let mut v = VirtualControls::zeros();
         let rho = self.density_kgpm3;
         let airspeed = op.airspeed_mps.max(0.0);
+        let (sin_a, cos_a) = crate::math::sincos(op.alpha_rad);
+        let e_air = Vector3::new(cos_a, 0.0, sin_a);
         for (i, e) in self.engines.iter().enumerate().take(engines) {
             let n = op.actuators[i].max(0.0);
             let tilt = op.actuators[TILT_OFFSET + i];
@@ -180,8 +203,11 @@ impl VehicleModel {
             let dl = e.tilt_axis_b.cross(&l);
             let arm = e.pivot_b_m + l - self.cg_b_m;
             let d = e.diameter_m;
-            let v_ax = airspeed * x[0];
-            let dv_ax = airspeed * dx[0];
+            let (x_e, dx_e) = (x.dot(&e_air), dx.dot(&e_air));
+            let v_ax = airspeed * x_e;
+            let dv_ax = airspeed * dx_e;
+            let v_edge = (x * x_e - e_air) * airspeed;
+            let dv_edge = (x * dx_e + dx * x_e) * airspeed;
             let n_j = n.max(MIN_SPEED_FOR_ADVANCE_RATIO_REVPS);
             let j_raw = v_ax / (n_j * d);
             let j = j_raw.max(0.0).min(e.advance_ratio_max);
@@ -205,13 +231,28 @@ impl VehicleModel {
                 (2.0 * d4 * n * ct, 0.0, 2.0 * d5 * n * cp, 0.0)
             };
             let s = e.spin_sign;
-            let force = x * thrust;
-            let moment = arm.cross(&force) - x * (s * torque);
-            let force_n = x * thrust_n;
-            let moment_n = arm.cross(&force_n) - x * (s * torque_n);
-            let force_d = x * (thrust_v * dv_ax) + dx * thrust;
-            let moment_d =
-                dl.cross(&force) + arm.cross(&force_d) - (x * (torque_v * dv_ax) + dx * torque) * s;
+            // Edgewise loads (module header): H-force and thrust-offset moment.
+            let h0 = e.h_force_coefficient * rho * d * d * d / crate::math::consts::PI;
+            let k = e.thrust_offset_gain;
+            let v_tip = crate::math::consts::PI * n * d;
+            let k_edge = k * crate::math::sqrt(v_edge.dot(&v_edge));
+            let cap = if k_edge > v_tip { v_tip / k_edge } else { 1.0 };
+            let g_off = s * k * cap * d4 / (2.0 * crate::math::consts::PI);
+            let offset = v_edge * (g_off * n * ct);
+            let offset_n = if n >= MIN_SPEED_FOR_ADVANCE_RATIO_REVPS {
+                v_edge * (g_off * (ct - j * dct))
+            } else {
+                v_edge * (g_off * ct)
+            };
+            let offset_d = (v_edge * (dct * dv_ax / (n_j * d)) + dv_edge * ct) * (g_off * n);
+            let force = x * thrust + v_edge * (h0 * n);
+            let moment = arm.cross(&force) - x * (s * torque) + offset;
+            let force_n = x * thrust_n + v_edge * h0;
+            let moment_n = arm.cross(&force_n) - x * (s * torque_n) + offset_n;
+            let force_d = x * (thrust_v * dv_ax) + dx * thrust + dv_edge * (h0 * n);
+            let moment_d = dl.cross(&force) + arm.cross(&force_d)
+                - (x * (torque_v * dv_ax) + dx * torque) * s
+                + offset_d;
             v += stack(&moment, &force);
             b.set_column(i, &stack(&moment_n, &force_n));
             b.set_column(TILT_OFFSET + i, &stack(&moment_d, &force_d));
@@ -260,6 +301,8 @@ mod tests {
             tilt_min_rad: -0.1,
             tilt_max_rad: 1.7,
             tilt_rate_radps: 0.5,
+            thrust_offset_gain: 1.0,
+            h_force_coefficient: 0.01,
         }
     }
 
@@ -299,6 +342,7 @@ mod tests {
         let op = OperatingPoint {
             actuators: u,
             airspeed_mps: 12.0,
+            alpha_rad: 0.15,
             surface_dynamic_pressure_pa: 80.0,
         };
         let mut b = Effectiveness::zeros();
@@ -345,6 +389,7 @@ mod tests {
             &OperatingPoint {
                 actuators: u,
                 airspeed_mps: 0.0,
+                alpha_rad: 0.0,
                 surface_dynamic_pressure_pa: 0.0,
             },
             &mut b,

@@ -7,7 +7,8 @@
 //! rate mode:      ω_cmd + (0, 0, k_tc g sin Φ_c cos Θ / V) ─ reference models ─▶ (ω_ref, ω̇_ref, ω̈_ref)
 //! RateLevel:      M_req = J α_cmd + ω × J ω − k_d M_damp(ω, V)
 //! request:        v = (M_req, X_req, Z_req)
-//! allocation:     B = ∂v/∂u and v₀ at the last commands u₀ (VehicleModel::evaluate),
+//! allocation:     B = ∂v/∂u and v₀ at the last commands u₀ (VehicleModel::evaluate, its
+//!                 propellers in the held airspeed from the last valid α),
 //!                 WLS on  B u ≈ v − v₀ + B u₀  within position and rate limits;
 //!                 with `motor_lag_s` > 0 the rotor speeds of u₀ in B and v₀ are
 //!                 the on-board estimate `n̂ ← n̂ + (1 − e^{−Δt/τ_m}) (n_cmd − n̂)` instead of the
@@ -59,6 +60,8 @@
 //! - a non-finite body rate: that axis' rate feedback is dropped (feed-forward only);
 //! - a non-finite roll or pitch: that axis' attitude feedback is dropped;
 //! - a non-finite airspeed: the last valid airspeed is held (0 before the first);
+//! - a non-finite α (or |α| ≥ 1 rad): the on-board propellers keep the last valid α (the
+//!   engagement's, or 0 when that one was not valid either);
 //! - non-finite commands: the reference models keep their last target; a non-finite force
 //!   request axis is ignored by the allocator;
 //! - an actuator flagged failed is removed from the allocation (held where it is; a failed
@@ -258,6 +261,8 @@ pub struct InnerLoop {
     b: Effectiveness,
     moment_offset_nm: Vector3<Real>,
     alpha_trim_rad: Real,
+    /// Angle of attack the on-board propellers see: the last valid vane reading.
+    propeller_alpha_rad: Real,
     sideslip_est_rad: Real,
     /// Bank of the rate mode's turn coordination \[rad\] (NaN: not yet set).
     coordination_bank_rad: Real,
@@ -423,6 +428,7 @@ impl InnerLoop {
             b: Effectiveness::zeros(),
             moment_offset_nm: Vector3::zeros(),
             alpha_trim_rad: Real::NAN,
+            propeller_alpha_rad: 0.0,
             sideslip_est_rad: 0.0,
             coordination_bank_rad: Real::NAN,
             airspeed_mps: 0.0,
@@ -448,8 +454,8 @@ impl InnerLoop {
     }
 
     /// Engages at a known state: actuators at `actuators` (speeds, tilts, surfaces as in
-    /// the actuator vector; clamped into the limits), the given rates, attitude and
-    /// airspeed; every integrator cleared. The moment the on-board model finds at these
+    /// the actuator vector; clamped into the limits), the given rates, attitude, airspeed
+    /// and angle of attack (NaN: unknown, read as 0); every integrator cleared. The moment the on-board model finds at these
     /// actuators is taken as the model's error at the engagement point (the actuators
     /// were trimmed to zero moment) and added to every later request: engagement is
     /// bumpless even where the model and the aircraft disagree.
@@ -459,6 +465,7 @@ impl InnerLoop {
         omega_b_radps: &Vector3<Real>,
         attitude_rad: [Real; 2],
         airspeed_mps: Real,
+        alpha_rad: Real,
     ) {
         for i in 0..ACTUATORS {
             let lo = self.limits.position_min[i];
@@ -484,6 +491,11 @@ impl InnerLoop {
         self.saturated = [false; 3];
         self.allocation_unconverged = false;
         self.alpha_trim_rad = Real::NAN;
+        self.propeller_alpha_rad = if alpha_rad.is_finite() && alpha_rad.abs() < 1.0 {
+            alpha_rad
+        } else {
+            0.0
+        };
         self.sideslip_est_rad = 0.0;
         self.coordination_bank_rad = Real::NAN;
         self.allocator.reset();
@@ -516,6 +528,7 @@ impl InnerLoop {
         OperatingPoint {
             actuators: *u,
             airspeed_mps: v,
+            alpha_rad: self.propeller_alpha_rad,
             surface_dynamic_pressure_pa: 0.5 * self.params.vehicle.density_kgpm3 * v2 * fade,
         }
     }
@@ -589,6 +602,9 @@ impl InnerLoop {
         let airspeed_valid = input.airspeed_mps.is_finite();
         if airspeed_valid {
             self.airspeed_mps = input.airspeed_mps.max(0.0);
+        }
+        if input.alpha_rad.is_finite() && input.alpha_rad.abs() < 1.0 {
+            self.propeller_alpha_rad = input.alpha_rad;
         }
         let sat = self.saturated;
         let omega = &input.omega_b_radps;

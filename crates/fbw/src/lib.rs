@@ -22,11 +22,16 @@
 //!   surfaces-first scheme.
 //! - [`effectiveness`] (METHODS §3.1–3.2): the on-board model of the propeller and
 //!   surface forces and moments and their derivatives in every rotor speed, tilt (any
-//!   tilt axis) and surface, the `B` of the allocation.
+//!   tilt axis) and surface, the `B` of the allocation; the propellers in the inflow from
+//!   the angle of attack, with the edgewise H-force and thrust-point offset.
 //! - [`reference_model`], [`rate_level`], [`attitude_level`] (METHODS §3.3–3.4): the
 //!   second-order reference models (exact discretization), the rate level (dynamic
 //!   inversion of the rotational dynamics, PI, actuator-lag feed-forward), roll and pitch
-//!   hold with turn coordination.
+//!   hold with turn coordination and a command filter that makes the attitude reference
+//!   third order.
+//! - [`airspeed_observer`] (METHODS §3.6): the pitot airspeed fused with an
+//!   accelerometer-derived acceleration (the cascade's rate and attitude modes, the
+//!   velocity level).
 //! - [`inner_loop`]: the three levels in one step — attitude or rate command to actuator
 //!   commands through the WLS allocator over all actuators, with anti-windup, failed
 //!   actuators and the sensor fallbacks reported in its status.
@@ -99,6 +104,7 @@
 // `!(x > 0.0)` is the NaN-rejecting check of parameters; index loops mirror the algebra.
 #![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
 
+pub mod airspeed_observer;
 pub mod allocation;
 pub mod attitude_level;
 pub mod cascade;
@@ -127,4 +133,4 @@ pub(crate) fn finite_or(x: Real, fallback: Real) -> Real {
 }
 
 /// Version of the layout of the [`parameter_block`] this crate reads and writes.
-pub const PARAMETER_LAYOUT_VERSION: u32 = 4;
+pub const PARAMETER_LAYOUT_VERSION: u32 = 5;

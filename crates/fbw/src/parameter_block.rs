@@ -206,7 +206,7 @@ impl Walk for TransitionSchedule {
 walk_fields! {
     CascadeParams {
         mode, inner, velocity, rate_limit_radps, attitude_limit_rad,
-        airspeed_filter_time_constant_s,
+        airspeed_filter_time_constant_s, airspeed_observer_radps,
     }
     InnerLoopParams {
         vehicle, rate, attitude, allocation, surfaces, damping, rate_turn_coordination,
@@ -219,7 +219,8 @@ walk_fields! {
     EngineModel {
         pivot_b_m, pylon_b_m, tilt_axis_b, thrust_axis_b, diameter_m, thrust_coefficients,
         power_coefficients, advance_ratio_max, spin_sign, speed_min_revps, speed_max_revps,
-        speed_rate_revps2, tilt_min_rad, tilt_max_rad, tilt_rate_radps,
+        speed_rate_revps2, tilt_min_rad, tilt_max_rad, tilt_rate_radps, thrust_offset_gain,
+        h_force_coefficient,
     }
     SurfaceModel { moment_coefficients_per_rad, lift_per_rad, min_rad, max_rad, rate_radps }
     RateLevelParams {
@@ -228,7 +229,7 @@ walk_fields! {
     }
     AttitudeLevelParams {
         reference, kp_per_s, ki_per_s2, integrator_limit_radps, turn_coordination_speed_mps,
-        rate_loop_lag_s,
+        rate_loop_lag_s, command_filter_s,
     }
     ReferenceModelParams { natural_frequency_radps, damping_ratio, command_limit }
     AllocationParams {

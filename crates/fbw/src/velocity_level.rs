@@ -92,6 +92,7 @@
 //! accelerometers); non-finite accelerations or attitude hold the last valid ones; a state
 //! driven non-finite by overflowing inputs restarts the level from the measurements.
 //! Whatever the inputs, every output is finite.
+use crate::airspeed_observer::AirspeedObserver;
 use crate::effectiveness::MAX_ENGINES;
 use crate::error::{non_negative, positive};
 use crate::finite_or;
@@ -381,8 +382,7 @@ pub struct VelocityLevel {
     force_z_centre_gain: Real,
     pitch_return_gain: Real,
     // Observers.
-    v_hat_mps: Real,
-    bx_hat_mps2: Real,
+    airspeed: AirspeedObserver,
     h_hat_m: Real,
     vz_hat_mps: Real,
     bz_hat_mps2: Real,
@@ -503,8 +503,7 @@ impl VelocityLevel {
             actuator_lag_gain: step_gain(params.actuator_lag_s),
             force_z_centre_gain: step_gain(params.cruise_force_z_band_time_constant_s),
             pitch_return_gain: step_gain(params.pitch_washout_s),
-            v_hat_mps: 0.0,
-            bx_hat_mps2: 0.0,
+            airspeed: AirspeedObserver::default(),
             h_hat_m: 0.0,
             vz_hat_mps: 0.0,
             bz_hat_mps2: 0.0,
@@ -548,8 +547,7 @@ impl VelocityLevel {
             finite_or(attitude_rad[0], 0.0),
             finite_or(attitude_rad[1], 0.0),
         ];
-        self.v_hat_mps = v;
-        self.bx_hat_mps2 = 0.0;
+        self.airspeed.reset(v);
         self.h_hat_m = h;
         self.vz_hat_mps = 0.0;
         self.bz_hat_mps2 = 0.0;
@@ -592,22 +590,18 @@ impl VelocityLevel {
 
         // Observers: predict over the step with the accelerometers, then correct with
         // this tick's pitot (or GPS) and barometer samples.
-        self.v_hat_mps += dt * (a_x - self.bx_hat_mps2);
+        self.airspeed.predict(dt, a_x);
         self.h_hat_m += dt * self.vz_hat_mps + 0.5 * dt * dt * (a_up - self.bz_hat_mps2);
         self.vz_hat_mps += dt * (a_up - self.bz_hat_mps2);
         let wv = p.airspeed_observer_radps;
-        let slow = self.v_hat_mps < p.pitot_min_airspeed_mps;
+        let slow = self.airspeed.airspeed_mps() < p.pitot_min_airspeed_mps;
         let measured =
             if (slow || !input.pitot_mps.is_finite()) && input.ground_speed_mps.is_finite() {
                 input.ground_speed_mps
             } else {
                 input.pitot_mps
             };
-        if measured.is_finite() {
-            let e_v = measured - self.v_hat_mps;
-            self.v_hat_mps += dt * crate::math::consts::SQRT_2 * wv * e_v;
-            self.bx_hat_mps2 -= dt * wv * wv * e_v;
-        }
+        self.airspeed.correct(dt, measured, wv);
         let wh = p.climb_observer_radps;
         if input.baro_altitude_m.is_finite() {
             let e_h = input.baro_altitude_m - self.h_hat_m;
@@ -615,7 +609,7 @@ impl VelocityLevel {
             self.vz_hat_mps += dt * 3.0 * wh * wh * e_h;
             self.bz_hat_mps2 -= dt * wh * wh * wh * e_h;
         }
-        let v_hat = self.v_hat_mps;
+        let v_hat = self.airspeed.airspeed_mps();
 
         // References.
         let pts = p.schedule.points();
@@ -740,8 +734,8 @@ impl VelocityLevel {
 
         // A state driven non-finite (overflowing inputs) restarts from the measurements.
         let state = [
-            self.v_hat_mps,
-            self.bx_hat_mps2,
+            self.airspeed.airspeed_mps(),
+            self.airspeed.bias_mps2(),
             self.h_hat_m,
             self.vz_hat_mps,
             self.bz_hat_mps2,
@@ -765,13 +759,13 @@ impl VelocityLevel {
             let h = finite_or(input.baro_altitude_m, 0.0);
             let f = input.achieved_force_n;
             self.reset(v, h, self.attitude_rad, f);
-            let s0 = self.p.schedule.at(self.v_hat_mps);
+            let s0 = self.p.schedule.at(self.airspeed.airspeed_mps());
             return VelocityLevelOutput {
                 force_request_n: self.force_f_n,
                 pitch_cmd_rad: s0.pitch_rad + self.pitch_corr_rad,
                 preferred_tilt_rad: s0.tilt_rad,
                 preferred_speed_revps: s0.speed_revps,
-                airspeed_mps: self.v_hat_mps,
+                airspeed_mps: self.airspeed.airspeed_mps(),
                 altitude_m: self.h_hat_m,
                 climb_mps: 0.0,
                 airspeed_ref_mps: self.v_ref_mps,

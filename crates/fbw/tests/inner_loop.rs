@@ -32,6 +32,8 @@ fn params() -> InnerLoopParams {
         tilt_min_rad: -0.09,
         tilt_max_rad: 1.66,
         tilt_rate_radps: 0.52,
+        thrust_offset_gain: 1.0,
+        h_force_coefficient: 0.01,
     };
     let mut engines = [engine(0.0, 0.0, 1.0); MAX_ENGINES];
     engines[0] = engine(0.5, -0.5, 1.0);
@@ -83,6 +85,7 @@ fn params() -> InnerLoopParams {
             integrator_limit_radps: [0.2; 2],
             turn_coordination_speed_mps: 15.0,
             rate_loop_lag_s: 0.08,
+            command_filter_s: 0.0,
         },
         allocation: AllocationParams {
             virtual_weights: [1.0, 1.0, 1.0, 0.3, 0.3],
@@ -176,7 +179,7 @@ fn check_limits(p: &InnerLoopParams, out: &fbw::inner_loop::InnerLoopOutput) {
 fn a_roll_rate_command_asks_for_and_gets_a_positive_roll_moment() {
     let p = params();
     let mut lp = InnerLoop::new(p, 0.01).unwrap();
-    lp.reset(&hover_actuators(), &Vector3::zeros(), [0.0; 2], 0.0);
+    lp.reset(&hover_actuators(), &Vector3::zeros(), [0.0; 2], 0.0, 0.0);
     let mut i = input(InnerMode::Rate);
     i.command = Vector3::new(0.3, 0.0, 0.0);
     let out = lp.step(&i);
@@ -197,7 +200,7 @@ fn the_sideslip_estimate_follows_a_flat_skid_and_its_weathercock_moment_is_cance
     let mut lp = InnerLoop::new(p, dt).unwrap();
     let mut lp_off = InnerLoop::new(off, dt).unwrap();
     for l in [&mut lp, &mut lp_off] {
-        l.reset(&hover_actuators(), &Vector3::zeros(), [0.0; 2], v);
+        l.reset(&hover_actuators(), &Vector3::zeros(), [0.0; 2], v, 0.0);
     }
     let mut i = input(InnerMode::Rate);
     i.airspeed_mps = v;
@@ -266,7 +269,7 @@ fn the_cross_rate_damping_is_cancelled_with_the_direct_terms() {
         i.omega_b_radps = omega;
         i.command = omega;
         for l in [&mut lp, &mut lp_off] {
-            l.reset(&hover_actuators(), &omega, [0.0; 2], v);
+            l.reset(&hover_actuators(), &omega, [0.0; 2], v, 0.0);
         }
         let (out, out_off) = (lp.step(&i), lp_off.step(&i));
         let q_v = 0.25 * p.vehicle.density_kgpm3 * v * p.vehicle.reference_area_m2;
@@ -294,7 +297,7 @@ fn rate_mode_adds_the_steady_turn_rate_of_the_commanded_bank_above_the_coordinat
         (10.0, 0.0),
     ] {
         let mut lp = InnerLoop::new(p, dt).unwrap();
-        lp.reset(&hover_actuators(), &Vector3::zeros(), [bank, pitch], v);
+        lp.reset(&hover_actuators(), &Vector3::zeros(), [bank, pitch], v, 0.0);
         let mut i = input(InnerMode::Rate);
         i.airspeed_mps = v;
         i.attitude_rad = [bank, pitch];
@@ -311,7 +314,7 @@ fn rate_mode_adds_the_steady_turn_rate_of_the_commanded_bank_above_the_coordinat
     // the measured bank with its time constant τ: after a jump of the measured bank to
     // Φ it is Φ (1 − (1 − Δt/τ)^k) k steps later, not Φ at once.
     let mut lp = InnerLoop::new(p, dt).unwrap();
-    lp.reset(&hover_actuators(), &Vector3::zeros(), [0.0, 0.0], 25.0);
+    lp.reset(&hover_actuators(), &Vector3::zeros(), [0.0, 0.0], 25.0, 0.0);
     let mut i = input(InnerMode::Rate);
     i.airspeed_mps = 25.0;
     lp.step(&i);
@@ -356,7 +359,7 @@ proptest! {
         p.rate_turn_coordination = 0.7;
         p.rate_turn_coordination_bank_s = 2.0;
         let mut lp = InnerLoop::new(p, 0.01).unwrap();
-        lp.reset(&hover_actuators(), &Vector3::zeros(), [0.0; 2], 0.0);
+        lp.reset(&hover_actuators(), &Vector3::zeros(), [0.0; 2], 0.0, 0.0);
         for (cmd, omega, att, v, nan_mask, rate_mode, fz, failed) in steps {
             let mut i = input(if rate_mode { InnerMode::Rate } else { InnerMode::Attitude });
             let m = |k: u16| nan_mask & (1 << k) != 0;

@@ -31,7 +31,7 @@ fn main() {
     for j in 0..ACTUATORS - SURFACE_OFFSET {
         u[SURFACE_OFFSET + j] = commands.surface_rad[j];
     }
-    inner.reset(&u, &Vector3::zeros(), [0.0; 2], 0.0);
+    inner.reset(&u, &Vector3::zeros(), [0.0; 2], 0.0, 0.0);
     let force = inner.virtual_controls(&u);
     let mut per_step_ns = Vec::new();
     let mut k = 0u64;

@@ -11,7 +11,8 @@
 //! (default: the preset's choice). Each step starts at 1 s from the trim: rate mode
 //! 10 °/s in roll and pitch and 12 °/s in yaw, attitude mode 10° of roll and 5° of
 //! pitch; the metrics are over the 1.8 s after it. A trim that does not converge is
-//! reported as such.
+//! reported as such. The scenario's seed (sensor noise) is 3, or `FBW_STEPS_SEED`:
+//! `FBW_STEPS_SEED=4 cargo run --release -p sim-cli --example fbw_steps -- level 25 0`.
 use sim_cli::fbw_robustness::step_metrics;
 use sim_cli::run_cli::controller_for;
 use sim_cli::scenario_file::Scenario;
@@ -31,6 +32,7 @@ fn main() -> anyhow::Result<()> {
         "eVTOL, {preset} at {speed} m/s{}",
         if tilt.is_empty() { "" } else { ", tilt fixed" }
     );
+    let seed: u64 = std::env::var("FBW_STEPS_SEED").map_or(Ok(3), |s| s.parse())?;
     // (mode, stick channel, signal, stick, amplitude of the response)
     for (mode, channel, signal, stick, amplitude) in [
         ("rate", "roll", "p_degps", 1.0 / 9.0, 10.0),
@@ -40,7 +42,7 @@ fn main() -> anyhow::Result<()> {
         ("attitude", "pitch", "pitch_deg", 0.2, 5.0),
     ] {
         let text = format!(
-            "name = \"steps\"\naircraft = \"../aircraft/evtol_8prop.toml\"\nduration_s = 3.0\nseed = 3\n\
+            "name = \"steps\"\naircraft = \"../aircraft/evtol_8prop.toml\"\nduration_s = 3.0\nseed = {seed}\n\
              [initial]\ncondition = \"trim\"\npreset = \"{preset}\"\naltitude_m = 50.0\nspeed_mps = {speed}\n{tilt}\
              [controller]\nkind = \"fbw\"\nmode = \"{mode}\"\n\
              [[command]]\nchannel = \"pilot.{channel}\"\ninterpolation = \"step\"\npoints = [[0.0, 0.0], [1.0, {stick}]]\n"

@@ -28,6 +28,7 @@
 //! yaw_rate_natural_frequency_radps = 16.0       # yaw-rate model in attitude mode
 //! turn_coordination_speed_mps = 15.0
 //! rate_loop_lag_s = 0.08                        # closed rate-loop lag (attitude error)
+//! attitude_command_filter_s = 0.0               # first-order filter of Φ_cmd, Θ_cmd [s]
 //! damping_cancel_fraction = 0.8                # of c_lp, c_mq, c_nr and c_lr, c_np
 //! rate_turn_coordination = 0.0                  # share of g sin Φ cos Θ / V in rate mode
 //! rate_turn_coordination_bank_s = 0.0           # its bank toward the measured [s]
@@ -47,6 +48,8 @@
 //! speed_rate_limit_rpmps = 1.0e9                # rotor-speed command rate limit
 //! pitot_noise_variance_m2ps2 = 0.48             # after the airspeed filter
 //! airspeed_filter_time_constant_s = 0.2
+//! airspeed_observer_radps = 0.0                 # pitot + accelerometer observer of the
+//!                                               # rate and attitude modes (0: the filter)
 //! surface_min_airspeed_mps = 5.0
 //! surface_fade_width_mps = 3.0
 //! ```
@@ -103,6 +106,9 @@ pub struct FbwFile {
     pub turn_coordination_speed_mps: f64,
     /// Closed rate-loop lag the attitude error allows for \[s\].
     pub rate_loop_lag_s: f64,
+    /// First-order filter of the roll and pitch commands ahead of their reference
+    /// models \[s\] (0: none).
+    pub attitude_command_filter_s: f64,
     /// Fraction of the airframe rate damping cancelled.
     pub damping_cancel_fraction: f64,
     /// Share of the steady-turn yaw rate added in rate mode (0 … 1).
@@ -135,6 +141,9 @@ pub struct FbwFile {
     pub pitot_noise_variance_m2ps2: f64,
     /// First-order airspeed filter \[s\].
     pub airspeed_filter_time_constant_s: f64,
+    /// Airspeed observer bandwidth of the rate and attitude modes \[rad/s\] (0: the
+    /// filter instead).
+    pub airspeed_observer_radps: f64,
     /// Surfaces unused below \[m/s\].
     pub surface_min_airspeed_mps: f64,
     /// Surfaces fade in over \[m/s\].
@@ -163,6 +172,7 @@ impl Default for FbwFile {
             yaw_rate_natural_frequency_radps: 16.0,
             turn_coordination_speed_mps: 15.0,
             rate_loop_lag_s: 0.08,
+            attitude_command_filter_s: 0.0,
             damping_cancel_fraction: 0.8,
             rate_turn_coordination: 0.0,
             rate_turn_coordination_bank_s: 0.0,
@@ -178,6 +188,7 @@ impl Default for FbwFile {
             speed_rate_limit_rpmps: 1.0e9,
             pitot_noise_variance_m2ps2: 0.48,
             airspeed_filter_time_constant_s: 0.2,
+            airspeed_observer_radps: 0.0,
             surface_min_airspeed_mps: 5.0,
             surface_fade_width_mps: 3.0,
             velocity: None,
@@ -196,6 +207,8 @@ pub struct FbwData {
     pub attitude_limit_rad: [f64; 2],
     /// Airspeed filter \[s\].
     pub airspeed_filter_time_constant_s: f64,
+    /// Airspeed observer bandwidth \[rad/s\] (0: the filter).
+    pub airspeed_observer_radps: f64,
 }
 
 /// Least-squares quadratic through `(x, y)` points.
@@ -249,6 +262,8 @@ pub fn fbw_data(aircraft: &Aircraft) -> Result<FbwData> {
         tilt_min_rad: 0.0,
         tilt_max_rad: 0.0,
         tilt_rate_radps: 1.0,
+        thrust_offset_gain: 0.0,
+        h_force_coefficient: 0.0,
     };
     let mut engines = [blank_engine; MAX_ENGINES];
     for (i, unit) in model.rotors[..n].iter().enumerate() {
@@ -299,6 +314,8 @@ pub fn fbw_data(aircraft: &Aircraft) -> Result<FbwData> {
             tilt_min_rad: unit.tilt.min,
             tilt_max_rad: unit.tilt.max,
             tilt_rate_radps: unit.tilt.rate_limit_per_s,
+            thrust_offset_gain: p.thrust_offset_gain,
+            h_force_coefficient: p.h_force_coefficient,
         };
     }
     let blank_surface = SurfaceModel {
@@ -371,6 +388,7 @@ pub fn fbw_data(aircraft: &Aircraft) -> Result<FbwData> {
             integrator_limit_radps: file.attitude_integrator_limit_degps.map(|x| x * DEG),
             turn_coordination_speed_mps: file.turn_coordination_speed_mps,
             rate_loop_lag_s: file.rate_loop_lag_s,
+            command_filter_s: file.attitude_command_filter_s,
         },
         allocation: AllocationParams {
             virtual_weights: file.virtual_weights,
@@ -407,6 +425,7 @@ pub fn fbw_data(aircraft: &Aircraft) -> Result<FbwData> {
         rate_limit_radps: file.rate_limit_degps.map(|x| x * DEG),
         attitude_limit_rad: file.attitude_limit_deg.map(|x| x * DEG),
         airspeed_filter_time_constant_s: file.airspeed_filter_time_constant_s,
+        airspeed_observer_radps: file.airspeed_observer_radps,
     })
 }
 
@@ -475,6 +494,7 @@ fn validate(path: &Path, f: &FbwFile) -> Result<()> {
     )?;
     positive("turn_coordination_speed_mps", f.turn_coordination_speed_mps)?;
     non_negative("rate_loop_lag_s", f.rate_loop_lag_s)?;
+    non_negative("attitude_command_filter_s", f.attitude_command_filter_s)?;
     if !f.yaw_stiffness_per_rad.is_finite() {
         return Err(Error::config(
             path,
@@ -513,6 +533,7 @@ fn validate(path: &Path, f: &FbwFile) -> Result<()> {
     }
     positive("speed_rate_limit_rpmps", f.speed_rate_limit_rpmps)?;
     non_negative("pitot_noise_variance_m2ps2", f.pitot_noise_variance_m2ps2)?;
+    non_negative("airspeed_observer_radps", f.airspeed_observer_radps)?;
     positive(
         "airspeed_filter_time_constant_s",
         f.airspeed_filter_time_constant_s,

@@ -257,6 +257,7 @@ pub fn cascade_params(
         rate_limit_radps: data.rate_limit_radps,
         attitude_limit_rad: data.attitude_limit_rad,
         airspeed_filter_time_constant_s: data.airspeed_filter_time_constant_s,
+        airspeed_observer_radps: data.airspeed_observer_radps,
     })
 }
 

@@ -298,7 +298,7 @@ pub fn velocity_params(
         );
         let o = (result, outputs);
         let u = crate::fbw_controller::actuator_vector(&o.0.commands);
-        probe.reset(&u, &Vector3::zeros(), [0.0, 0.0], v);
+        probe.reset(&u, &Vector3::zeros(), [0.0, 0.0], v, 0.0);
         let forces = probe.virtual_controls(&u);
         let lift = o.1.airframe_load_factor + o.1.propeller_load_factor;
         let share = if lift.abs() > 1e-9 {

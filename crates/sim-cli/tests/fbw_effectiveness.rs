@@ -2,13 +2,15 @@
 //! file by `sim_cli::fbw_config`) against the plant it is meant to describe: each column
 //! `∂(L, M, N, X, Z)/∂u` at a trimmed flight condition of the 8-rotor eVTOL against central
 //! differences of the nonlinear model's airframe and propeller loads in the same actuator
-//! state (rotor speed, tilt, surface deflection), with the airspeed the model sees.
+//! state (rotor speed, tilt, surface deflection), with the airspeed and angle of attack
+//! the model sees.
 //!
-//! Asserted where the on-board model is meant to hold: every rotor-speed column at every
-//! condition, the surfaces' moment columns (the on-board model leaves out their drag), and
-//! the tilt columns in hover. Printed, not asserted: the tilt columns in wing-borne flight,
-//! where the on-board propeller sees only the inflow along its axis and the plant's
-//! propeller also makes a normal force and hub moments in oblique inflow.
+//! Asserted at every condition: every rotor-speed and tilt column (the on-board propeller
+//! with the inflow from the angle of attack and the edgewise H-force and thrust-offset
+//! moment of the plant's, `fbw::effectiveness`) and the surfaces' moment columns (the
+//! on-board model leaves out their drag). Before the on-board propeller had the angle of
+//! attack and the edgewise loads, its tilt columns were 18 % off at the conversion point
+//! and up to 105 % (wrong signs) in cruise, its rotor-speed columns 11 % at conversion.
 //!
 //! `cargo test --release -p sim-cli --test fbw_effectiveness -- --nocapture`
 use fbw::effectiveness::{
@@ -61,6 +63,7 @@ fn errors(condition: &str, initial: &str) -> Errors {
     let x0 = state.to_vector();
     let (_, o) = model.derivative(&s.env, &x0, &cmd, &faults, &Vector3::zeros());
     let airspeed = o.flight.air_data().airspeed_mps;
+    let alpha = o.flight.air_data().alpha_rad;
 
     let data = fbw_data(&s.aircraft).unwrap();
     let mut u = ActuatorVector::zeros();
@@ -74,6 +77,7 @@ fn errors(condition: &str, initial: &str) -> Errors {
     let op = OperatingPoint {
         actuators: u,
         airspeed_mps: airspeed,
+        alpha_rad: alpha,
         surface_dynamic_pressure_pa: 0.5 * data.inner.vehicle.density_kgpm3 * airspeed * airspeed,
     };
     let mut b = Effectiveness::zeros();
@@ -165,15 +169,15 @@ fn the_on_board_effectiveness_matches_the_plant_where_it_is_meant_to() {
             100.0 * worst(&e.surfaces)
         );
     }
-    // Hover: the propellers in their own wash only, the on-board model's home ground.
+    // Hover: the propellers in their own wash only.
     assert!(worst(&hover.speeds) < 0.015, "{:?}", hover.speeds);
     assert!(worst(&hover.tilts) < 0.015, "{:?}", hover.tilts);
     assert!(hover.surfaces.is_empty());
-    // Wing-borne: the rotor speeds (the advance ratio along the thrust axis) and the
-    // surfaces (flap theory on the same coefficients) still hold.
-    assert!(worst(&conversion.speeds) < 0.12, "{:?}", conversion.speeds);
-    assert!(worst(&cruise.speeds) < 0.02, "{:?}", cruise.speeds);
+    // Wing-borne: the inflow from the angle of attack and the edgewise loads (tilts and
+    // speeds), flap theory on the same coefficients (surfaces).
     for e in [&conversion, &cruise] {
+        assert!(worst(&e.speeds) < 0.02, "{:?}", e.speeds);
+        assert!(worst(&e.tilts) < 0.025, "{:?}", e.tilts);
         assert_eq!(e.surfaces.len(), 4);
         assert!(worst(&e.surfaces) < 0.02, "{:?}", e.surfaces);
     }
