@@ -4,11 +4,13 @@
 //! sensor noise on: roll and pitch rate steps against METHODS §3.3 (rise < 0.25 s,
 //! overshoot < 5 %, settling ≤ 1 s), attitude steps rising in about 0.4 s.
 //!
-//! Not yaw: a yaw-rate step on the stitched hover plant overshoots by 39 % at 12 °/s and
-//! 13 % at 3 °/s (53 % and 22 % before the rate level's disturbance observer), where the
-//! nonlinear model gives 1.7 %: the step drives rotor speeds from the trim's 74–96 rev/s
-//! to 12–120 rev/s, where the stitched plant's thrust and torque, tangent-linear in rotor
-//! speed, are far from the quadratic ones (README, "Fly-by-wire: inner loops in SIL").
+//! Not yaw: a yaw-rate step on the stitched hover plant overshoots by 7.9 % at 12 °/s
+//! (rise 0.24 s, settled 1.02 s), 4.9 % at 6 °/s and 8.7 % at 3 °/s (settled 1.29 s) with
+//! the eVTOL file's gains, where the nonlinear model gives 3.0 % (39 % and 13 % at 12 and
+//! 3 °/s with the gains before the searches): yaw by rotor torque drives rotor speeds from
+//! the trim's 74–96 rev/s far towards their limits, where the stitched plant's thrust and
+//! torque, tangent-linear in rotor speed, are far from the quadratic ones (README,
+//! "Fly-by-wire: inner loops in SIL").
 use sim_cli::aircraft_file::Aircraft;
 use sim_cli::fbw_robustness::step_metrics;
 use sim_cli::run_cli::controller_for;

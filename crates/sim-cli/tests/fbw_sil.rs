@@ -1,6 +1,6 @@
 //! The FBW inner loops flying the nonlinear 8-rotor eVTOL in SIL (thesis sensor noise on):
 //! rate steps against METHODS §3.3 (rise < 0.25 s, overshoot < 5 %, settling ≤ 1 s),
-//! attitude steps (rise ≈ 0.4 s, overshoot small), a rotor failure in hover with the
+//! attitude steps (rise ≈ 0.4 s, overshoot under 2 %), a rotor failure in hover with the
 //! attitude held, and NaN sensors never producing non-finite or out-of-limit commands.
 use sim_cli::fbw_robustness::{step_metrics, StepMetrics};
 use sim_cli::run_cli::controller_for;
@@ -73,7 +73,8 @@ fn hover_attitude_steps_rise_in_about_0_4_s_without_significant_overshoot() {
             m.settling_s
         );
         assert!((0.3..0.5).contains(&m.rise_s), "{signal} rise {}", m.rise_s);
-        assert!(m.overshoot < 0.05, "{signal} overshoot {}", m.overshoot);
+        // "Without overshoot" (METHODS §3.4), up to the sensor noise's wander.
+        assert!(m.overshoot < 0.02, "{signal} overshoot {}", m.overshoot);
         assert!(m.settling_s < 1.0, "{signal} settling {}", m.settling_s);
     }
 }
