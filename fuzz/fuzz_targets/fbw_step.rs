@@ -37,6 +37,7 @@ struct Case {
     reset_omega: [f64; 3],
     reset_attitude: [f64; 2],
     reset_airspeed: f64,
+    reset_alpha: f64,
     steps: Vec<Step>,
 }
 
@@ -61,6 +62,7 @@ fuzz_target!(|case: Case| {
         &Vector3::from(case.reset_omega),
         case.reset_attitude,
         case.reset_airspeed,
+        case.reset_alpha,
     );
     for s in case.steps.iter().take(64) {
         let input = InnerLoopInput {
