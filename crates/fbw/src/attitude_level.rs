@@ -14,9 +14,10 @@
 //! ω̇_ref = E (Φ̈_r, Θ̈_r, ψ̈_r),  ω̈_ref = E (Φ⃛_r, Θ⃛_r, ψ⃛_r)   (Ė neglected)
 //! ```
 //! The rate level then regulates the body rates to `ω_ref` with the feed-forward
-//! `ω̇_ref + τ_a ω̈_ref` ([`crate::rate_level::RateLevel::regulate`]). With the rate loop
-//! much faster than the attitude loop the attitude follows the reference model, so its
-//! rise time and the absence of overshoot are set by the model's ω_n and ζ ≥ 1; the
+//! `ω̇_ref + τ_a ω̈_ref` ([`crate::rate_level::RateLevel::regulate`]). When the airframe
+//! can follow that feed-forward (the reference smooth enough for its actuators: the
+//! command filter below) the attitude follows the reference model, so its rise time and
+//! the absence of overshoot are set by the model's ω_n, ζ ≥ 1 and `τ_c`; the
 //! proportional and integral terms only remove the difference (aerodynamic moments, an
 //! allocation error), and the feed-forward sets the response independently of them
 //! (the extra feed-forward of [B 4.14]).
