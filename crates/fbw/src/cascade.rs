@@ -289,7 +289,7 @@ impl Cascade {
         let w_v = self.params.airspeed_observer_radps;
         if w_v > 0.0 {
             let o = &mut self.airspeed_observer;
-            let alpha = if s.alpha_rad.is_finite() && s.alpha_rad.abs() < 1.0 {
+            let alpha = if crate::plausible_alpha(s.alpha_rad) {
                 s.alpha_rad
             } else {
                 0.0

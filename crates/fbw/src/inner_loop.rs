@@ -491,7 +491,7 @@ impl InnerLoop {
         self.saturated = [false; 3];
         self.allocation_unconverged = false;
         self.alpha_trim_rad = Real::NAN;
-        self.propeller_alpha_rad = if alpha_rad.is_finite() && alpha_rad.abs() < 1.0 {
+        self.propeller_alpha_rad = if crate::plausible_alpha(alpha_rad) {
             alpha_rad
         } else {
             0.0
@@ -603,7 +603,7 @@ impl InnerLoop {
         if airspeed_valid {
             self.airspeed_mps = input.airspeed_mps.max(0.0);
         }
-        if input.alpha_rad.is_finite() && input.alpha_rad.abs() < 1.0 {
+        if crate::plausible_alpha(input.alpha_rad) {
             self.propeller_alpha_rad = input.alpha_rad;
         }
         let sat = self.saturated;
@@ -680,7 +680,7 @@ impl InnerLoop {
         );
         // The pitch stiffness against α at the first valid α after engagement.
         let mut stiffness = 0.0;
-        if input.alpha_rad.is_finite() && input.alpha_rad.abs() < 1.0 {
+        if crate::plausible_alpha(input.alpha_rad) {
             if !self.alpha_trim_rad.is_finite() {
                 self.alpha_trim_rad = input.alpha_rad;
             }

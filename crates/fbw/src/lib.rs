@@ -123,6 +123,12 @@ mod wire;
 pub use error::FbwError;
 pub use math::Real;
 
+/// Whether an angle-of-attack reading is one the levels use: finite and under 1 rad in
+/// magnitude (beyond it the vane reads a stall or a fault, not a flight condition).
+pub(crate) fn plausible_alpha(alpha_rad: Real) -> bool {
+    alpha_rad.is_finite() && alpha_rad.abs() < 1.0
+}
+
 /// `x` when finite, else `fallback` (the blocks' hold of a last valid value).
 pub(crate) fn finite_or(x: Real, fallback: Real) -> Real {
     if x.is_finite() {
