@@ -1518,7 +1518,12 @@ fn stitched_table(
                 &names(&map.input_names),
                 None,
             )
-            .map_err(|e| cfg("plant.table", e.to_string()))?;
+            .map_err(|e| {
+                cfg(
+                    "plant.table",
+                    format!("{e} (rebuild it for this aircraft with `tiltsim stitch build`)"),
+                )
+            })?;
             let mut tilt_axis = None;
             for a in 0..table.n_axes() {
                 let Some(ax) = table.axis(a) else { continue };

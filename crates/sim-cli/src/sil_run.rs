@@ -21,11 +21,12 @@
 //!
 //! With `[plant] model = "stitched"` step 6 advances the stitched plant
 //! ([`fdm_core::stitched`], RK4 over the table's states, scheduling on airspeed, altitude
-//! and the commanded tilt) instead, in still air and without failures; its state is
-//! mapped back into the aircraft state (Euler angles and position in the NED frame of
-//! the start point, tilts at their commands) so that sensors, logs and criteria read the
-//! nonlinear model evaluated there. Scheduling parameters that left the grid are reported
-//! as warnings at the end of the run.
+//! and the mean tilt of the tilting rotors, each tilt a table state with its servo's
+//! linearized lag) instead, in still air and without failures; its state is mapped back
+//! into the aircraft state (Euler angles and position in the NED frame of the start
+//! point) so that sensors, logs and criteria read the nonlinear model evaluated there.
+//! Scheduling parameters that left the grid are reported as warnings at the end of the
+//! run.
 //!
 //! The run ends after `duration_s / h` steps or at a divergence; either way the log is
 //! finished (a crash of the process leaves every closed chunk readable) and the criteria
@@ -654,13 +655,20 @@ pub fn run(
     };
     let mut st_scratch = vec![0.0; 4 * st_x.len()];
     let mut st_u = vec![0.0; st_map.inputs.len()];
-    // The tilt the stitched table schedules on: that of the first tilting rotor.
-    let st_tilt = s
-        .stitched
-        .as_ref()
-        .and_then(|t| t.tilt_axis)
-        .zip((0..nr).find(|&i| crate::trim_presets::tilting_mask(a) >> i & 1 == 1));
+    // The table's tilt states (positions in its state vector) and the axis they schedule:
+    // the table's `tilt_deg` is their mean (crate::stitch_states).
+    let tilt_lin = 12 + fdm_core::tiltrotor::MAX_ROTORS;
+    let st_tilt_states: Vec<usize> = (0..st_map.states.len())
+        .filter(|&k| (tilt_lin..tilt_lin + nr).contains(&st_map.states[k]))
+        .collect();
+    let st_tilt_axis = s.stitched.as_ref().and_then(|t| t.tilt_axis);
+    let mean_tilt_deg = |x: &[f64]| {
+        st_tilt_states.iter().map(|&k| x[k]).sum::<f64>() / st_tilt_states.len().max(1) as f64 / DEG
+    };
     if let Some(p) = st_plant.as_mut() {
+        if let Some(ax) = st_tilt_axis {
+            p.set_external(ax, mean_tilt_deg(&st_x));
+        }
         p.reset(&st_x)
             .map_err(|e| Error::Run(format!("stitched plant: {e:?}")))?;
     }
@@ -815,8 +823,8 @@ pub fn run(
             for (u, &li) in st_u.iter_mut().zip(&st_map.inputs) {
                 *u = u_all[li];
             }
-            if let Some((ax, i)) = st_tilt {
-                p.set_external(ax, applied.tilt_rad[i] / DEG);
+            if let Some(ax) = st_tilt_axis {
+                p.set_external(ax, mean_tilt_deg(&st_x));
             }
             p.rk4_step(&mut st_x, &st_u, h, &mut st_scratch)
                 .map_err(|e| Error::Run(format!("stitched plant: {e:?}")))?;
@@ -829,8 +837,11 @@ pub fn run(
             lx[9] = st_x[n];
             lx[10] = st_x[n + 1];
             lx[11] = st_x[n + 2] + st_alt0;
+            // Rotors that do not tilt keep their commanded (fixed) tilt.
             for i in 0..nr {
-                lx[12 + fdm_core::tiltrotor::MAX_ROTORS + i] = applied.tilt_rad[i];
+                if !st_map.states.contains(&(tilt_lin + i)) {
+                    lx[tilt_lin + i] = applied.tilt_rad[i];
+                }
             }
             st_frame.from_lin(&lx).to_vector()
         } else {

@@ -3,13 +3,16 @@
 //! [`crate::trim_grid`]), a linearization at each ([`fdm_core::linearize`]), and the
 //! reduction of each linear model to the table's states.
 //!
-//! Table states: `u, v, w, p, q, r, φ, θ, ψ`, then the rotor speeds [rev/s] and the surface
-//! positions \[rad\]; inputs: the rotor speed commands [rev/s] and the surface commands \[rad\].
-//! The scheduling states are not table states (quasi-LPV, METHODS §4.1): the derivatives
-//! with respect to the NED position (altitude) and the tilt angles are dropped, and their
-//! effect enters through the trim tables; the derivatives with respect to `u` and `w` are
-//! kept (airspeed is scheduled, not `u` or `w`). The tilt is an external scheduling
-//! parameter (`tilt_deg`), the tilt commands are not inputs.
+//! Table states: `u, v, w, p, q, r, φ, θ, ψ`, then the rotor speeds [rev/s], the tilts of
+//! the tilting rotors \[rad\] and the surface positions \[rad\]; inputs: the rotor speed,
+//! tilt and surface commands ([`crate::stitch_states`]). The scheduling states are not
+//! table states (quasi-LPV, METHODS §4.1): the derivatives with respect to the NED
+//! position (altitude) are dropped, and its effect enters through the trim tables; the
+//! derivatives with respect to `u` and `w` are kept (airspeed is scheduled, not `u` or
+//! `w`). The collective tilt is an external scheduling parameter (`tilt_deg`, the mean of
+//! the tilts in the loop); the derivatives with respect to each tilt are kept, so a
+//! differential tilt (the tilts' differences from that mean, whose trim they all share)
+//! acts through the matrices — at hover the strongest yaw control.
 //!
 //! The rigid-body rows hold stability derivatives only: `A_full − K` with `K` the
 //! Jacobian of gravity, `−ω × v` and the kinematics at the trim

@@ -1,16 +1,13 @@
 //! The FBW inner loops on the linearized hover model: the eVTOL's stitched plant built
 //! from its own hover trims and linearizations (0, 4 and 8 m/s at 90° tilt,
 //! sim_cli::stitch_build), flown in SIL like the nonlinear model in fbw_sil.rs, thesis
-//! sensor noise on: roll and pitch rate steps against METHODS §3.3 (rise < 0.25 s,
+//! sensor noise on: roll-, pitch- and yaw-rate steps against METHODS §3.3 (rise < 0.25 s,
 //! overshoot < 5 %, settling ≤ 1 s), attitude steps rising in about 0.4 s.
 //!
-//! Not yaw: a yaw-rate step on the stitched hover plant overshoots by 7.9 % at 12 °/s
-//! (rise 0.24 s, settled 1.02 s), 4.9 % at 6 °/s and 8.7 % at 3 °/s (settled 1.29 s) with
-//! the eVTOL file's gains, where the nonlinear model gives 3.0 % (39 % and 13 % at 12 and
-//! 3 °/s with the gains before the searches): yaw by rotor torque drives rotor speeds from
-//! the trim's 74–96 rev/s far towards their limits, where the stitched plant's thrust and
-//! torque, tangent-linear in rotor speed, are far from the quadratic ones (README,
-//! "Fly-by-wire: inner loops in SIL").
+//! The yaw step is the one that needs the tilts as states of the table
+//! (sim_cli::stitch_states): the allocator yaws the hover mostly by differential tilt,
+//! which a table scheduled on the tilt alone did not answer — the rotor speeds then
+//! carried the yaw far from their trim and the step overshot by 7.9 %.
 use sim_cli::aircraft_file::Aircraft;
 use sim_cli::fbw_robustness::step_metrics;
 use sim_cli::run_cli::controller_for;
@@ -69,6 +66,7 @@ fn rate_steps_on_the_linearized_hover_model_meet_the_rate_requirements() {
     for (channel, signal, stick, amplitude) in [
         ("roll", "p_degps", 1.0 / 9.0, 10.0),
         ("pitch", "q_degps", 1.0 / 9.0, 10.0),
+        ("yaw", "r_degps", 0.2, 12.0),
     ] {
         let (t, o) = fly_step("rate", channel, stick);
         let m = step_metrics(

@@ -548,15 +548,26 @@ fn doublet(t: f64, amp: f64) -> f64 {
     }
 }
 
-/// Stitched vs nonlinear doublet responses at a trim of the eVTOL; returns the RMSE of
-/// (p, q, r) [deg/s] and (φ, θ, ψ) [deg] for doublets (0.5 s each way from t = 0.5 s,
-/// 3 s flown) on the roll, pitch and yaw inputs of `amps` [rad/s² of angular acceleration].
+/// The inputs a doublet moves.
+#[derive(Clone, Copy, PartialEq)]
+enum DoubletInputs {
+    /// Rotor speeds and surfaces.
+    SpeedsAndSurfaces,
+    /// The tilts (a differential tilt: the minimum-norm direction of a moment).
+    Tilts,
+}
+
+/// Stitched vs nonlinear doublet responses at a trim of the eVTOL; returns the axis and
+/// the RMSE of (p, q, r) [deg/s] and (φ, θ, ψ) [deg] for doublets (0.5 s each way from
+/// t = 0.5 s, 3 s flown) on the roll, pitch and yaw inputs of `amps` [rad/s² of angular
+/// acceleration] (an axis of amplitude 0 is not flown) among `inputs`.
 fn doublet_rmse(
     speeds: &[f64],
     tilt_deg: f64,
     anchor: usize,
     amps: [f64; 3],
-) -> Vec<([f64; 3], [f64; 3])> {
+    inputs: DoubletInputs,
+) -> Vec<(usize, [f64; 3], [f64; 3])> {
     let a = evtol();
     let (data, _) = build(
         &a,
@@ -579,16 +590,26 @@ fn doublet_rmse(
     assert!(o.converged());
     let env = environment_at(0.0);
     let lin = linearize(&a.model, &env, &o.operating_point());
+    let is_tilt = |li: usize| (8..16).contains(&li);
     let b_pqr: [Vec<f64>; 3] = core::array::from_fn(|i| {
         (0..map.inputs.len())
-            .map(|k| lin.a[(3 + i, map.states[9 + k])])
+            .map(|k| {
+                if is_tilt(map.inputs[k]) == (inputs == DoubletInputs::Tilts) {
+                    lin.a[(3 + i, map.states[9 + k])]
+                } else {
+                    0.0
+                }
+            })
             .collect()
     });
     let dirs = primary_inputs(&b_pqr);
     let h = 0.002;
     let steps = (3.0 / h) as usize;
     let mut out = Vec::new();
-    for (dir, amp) in dirs.iter().zip(amps) {
+    for (axis, (dir, amp)) in dirs.iter().zip(amps).enumerate() {
+        if amp == 0.0 {
+            continue;
+        }
         // Nonlinear.
         let frame = Frame::at(&env, &o.result.state);
         let mut xs: StateVector = o.result.state.to_vector();
@@ -604,6 +625,8 @@ fn doublet_rmse(
                 let d = doublet(t, amp) * dir[i];
                 if li < 8 {
                     cmd.rotor_speed_revps[li] += d;
+                } else if li < 16 {
+                    cmd.tilt_rad[li - 8] += d;
                 } else {
                     cmd.surface_rad[li - 16] += d;
                 }
@@ -659,7 +682,6 @@ fn doublet_rmse(
                     .sqrt()
             })
         };
-        let axis = out.len();
         let peak = nl
             .rates_dps
             .iter()
@@ -671,6 +693,7 @@ fn doublet_rmse(
             "the doublet moves the aircraft: peak rate {peak} deg/s"
         );
         out.push((
+            axis,
             rmse(&nl.rates_dps, &st.rates_dps),
             rmse(&nl.angles_deg, &st.angles_deg),
         ));
@@ -682,7 +705,29 @@ fn doublet_rmse(
 fn evtol_hover_doublets_stitched_vs_nonlinear_rmse_below_2() {
     print_and_check(
         "hover (90°, 0 m/s)",
-        &doublet_rmse(&[0.0, 4.0, 8.0], 90.0, 0, [0.3, 0.3, 0.15]),
+        &doublet_rmse(
+            &[0.0, 4.0, 8.0],
+            90.0,
+            0,
+            [0.3, 0.3, 0.15],
+            DoubletInputs::SpeedsAndSurfaces,
+        ),
+    );
+}
+
+/// A yaw doublet by differential tilt in hover, the strongest yaw control there (a table
+/// without the tilts as states answered it with nothing).
+#[test]
+fn evtol_hover_differential_tilt_yaw_doublet_stitched_vs_nonlinear_rmse_below_2() {
+    print_and_check(
+        "hover (90°, 0 m/s), differential tilt",
+        &doublet_rmse(
+            &[0.0, 4.0, 8.0],
+            90.0,
+            0,
+            [0.0, 0.0, 0.3],
+            DoubletInputs::Tilts,
+        ),
     );
 }
 
@@ -778,8 +823,8 @@ fn evtol_anchor_frequency_responses_equal_the_point_models() {
     }
 }
 
-fn print_and_check(label: &str, r: &[([f64; 3], [f64; 3])]) {
-    for (k, (rates, angles)) in r.iter().enumerate() {
+fn print_and_check(label: &str, r: &[(usize, [f64; 3], [f64; 3])]) {
+    for &(k, rates, angles) in r {
         println!(
             "{label} doublet {}: RMSE p q r {:.3} {:.3} {:.3} deg/s, φ θ ψ {:.3} {:.3} {:.3} deg",
             ["roll", "pitch", "yaw"][k],
@@ -791,7 +836,7 @@ fn print_and_check(label: &str, r: &[([f64; 3], [f64; 3])]) {
             angles[2]
         );
         assert!(
-            rates.iter().chain(angles).all(|&e| e < 2.0),
+            rates.iter().chain(&angles).all(|&e| e < 2.0),
             "{label}: {rates:?} {angles:?}"
         );
     }
@@ -801,7 +846,13 @@ fn print_and_check(label: &str, r: &[([f64; 3], [f64; 3])]) {
 fn evtol_conversion_doublets_stitched_vs_nonlinear_rmse_below_2() {
     print_and_check(
         "conversion (45°, 21 m/s)",
-        &doublet_rmse(&[18.0, 21.0, 24.0], 45.0, 1, [1.0, 0.5, 0.5]),
+        &doublet_rmse(
+            &[18.0, 21.0, 24.0],
+            45.0,
+            1,
+            [1.0, 0.5, 0.5],
+            DoubletInputs::SpeedsAndSurfaces,
+        ),
     );
 }
 
@@ -809,7 +860,13 @@ fn evtol_conversion_doublets_stitched_vs_nonlinear_rmse_below_2() {
 fn evtol_cruise_doublets_stitched_vs_nonlinear_rmse_below_2() {
     print_and_check(
         "cruise (0°, 23 m/s)",
-        &doublet_rmse(&[20.0, 23.0, 26.0], 0.0, 1, [2.0, 1.0, 1.0]),
+        &doublet_rmse(
+            &[20.0, 23.0, 26.0],
+            0.0,
+            1,
+            [2.0, 1.0, 1.0],
+            DoubletInputs::SpeedsAndSurfaces,
+        ),
     );
 }
 
