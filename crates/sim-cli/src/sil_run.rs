@@ -661,6 +661,10 @@ pub fn run(
     let st_tilt_states: Vec<usize> = (0..st_map.states.len())
         .filter(|&k| (tilt_lin..tilt_lin + nr).contains(&st_map.states[k]))
         .collect();
+    // Rotors whose tilt is not a table state (they do not tilt): they keep their commands.
+    let st_fixed_tilts: Vec<usize> = (0..nr)
+        .filter(|&i| !st_map.states.contains(&(tilt_lin + i)))
+        .collect();
     let st_tilt_axis = s.stitched.as_ref().and_then(|t| t.tilt_axis);
     let mean_tilt_deg = |x: &[f64]| {
         st_tilt_states.iter().map(|&k| x[k]).sum::<f64>() / st_tilt_states.len().max(1) as f64 / DEG
@@ -837,11 +841,8 @@ pub fn run(
             lx[9] = st_x[n];
             lx[10] = st_x[n + 1];
             lx[11] = st_x[n + 2] + st_alt0;
-            // Rotors that do not tilt keep their commanded (fixed) tilt.
-            for i in 0..nr {
-                if !st_map.states.contains(&(tilt_lin + i)) {
-                    lx[tilt_lin + i] = applied.tilt_rad[i];
-                }
+            for &i in &st_fixed_tilts {
+                lx[tilt_lin + i] = applied.tilt_rad[i];
             }
             st_frame.from_lin(&lx).to_vector()
         } else {

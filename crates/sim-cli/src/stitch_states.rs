@@ -8,7 +8,7 @@
 //! checks a table's names against it.
 //!
 //! The tilts are states so that the plant answers a differential tilt — at hover the
-//! strongest yaw control there is (on the eVTOL 28–61 N·m/rad per rotor against
+//! strongest yaw control there is (on the eVTOL 11–61 N·m/rad per rotor against
 //! 0.02–0.07 N·m per rev/s of rotor speed) — while the collective tilt schedules the
 //! table: the stitched plant in the loop ([`crate::sil_run`]) sets the table's `tilt_deg`
 //! axis to the mean tilt of the tilting rotors, where every tilt's trim is that mean, so
