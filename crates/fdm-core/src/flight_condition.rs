@@ -76,6 +76,23 @@ impl FlightCondition {
         }
     }
 
+    /// The geodetic altitude \[m\] and true airspeed [m/s] of [`Self::evaluate`] (the same
+    /// operations, so the same bits), without the rest of the condition: what a wind model
+    /// needs once per plant step.
+    pub fn altitude_and_airspeed(
+        env: &Environment,
+        state: &RigidBodyState,
+        wind_ned_mps: &Vector3<f64>,
+    ) -> (f64, f64) {
+        let geodetic = env.earth.geodetic(&state.pos_e_m);
+        let q_nb = env.earth.q_en(&geodetic).conjugate().mul(&state.q_eb);
+        let v = state.v_b_mps - q_nb.inverse_rotate(wind_ned_mps);
+        (
+            geodetic.altitude_m,
+            libm::sqrt(v.x * v.x + v.y * v.y + v.z * v.z),
+        )
+    }
+
     /// Evaluates the flight condition of `state` in `env` with the wind `wind_ned_mps`.
     pub fn evaluate(
         env: &Environment,
@@ -118,6 +135,55 @@ impl FlightCondition {
             omega_ie_b_radps: omega_ie_b,
             gravitation_b_mps2: g_b,
             gravitation_ned_mps2: q_nb.rotate(&g_b),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::earth::{FlatEarth, Geodetic, Wgs84};
+    use crate::quaternion::EulerAngles;
+    use crate::random::stream;
+
+    #[test]
+    fn altitude_and_airspeed_are_the_bits_of_the_full_evaluation() {
+        let mut rng = stream(11, 0);
+        let mut u = |a: f64, b: f64| a + (b - a) * rng.uniform();
+        for earth in [
+            EarthModel::Flat(FlatEarth::default()),
+            EarthModel::Wgs84(Wgs84::default()),
+        ] {
+            let env = Environment {
+                earth,
+                atmosphere: Us1976::default(),
+                ground_altitude_m: 0.0,
+            };
+            for _ in 0..200 {
+                let g = Geodetic {
+                    latitude_rad: u(-1.5, 1.5),
+                    longitude_rad: u(-3.0, 3.0),
+                    altitude_m: u(-100.0, 5000.0),
+                };
+                let e = EulerAngles {
+                    roll_rad: u(-3.0, 3.0),
+                    pitch_rad: u(-1.5, 1.5),
+                    yaw_rad: u(-3.0, 3.0),
+                };
+                let pos_e_m = env.earth.position_e(&g);
+                let q_en = env.earth.q_en(&env.earth.geodetic(&pos_e_m));
+                let state = RigidBodyState {
+                    pos_e_m,
+                    q_eb: q_en.mul(&Quaternion::from_euler(&e)),
+                    v_b_mps: Vector3::new(u(-60.0, 60.0), u(-20.0, 20.0), u(-20.0, 20.0)),
+                    omega_b_radps: Vector3::new(u(-1.0, 1.0), u(-1.0, 1.0), u(-1.0, 1.0)),
+                };
+                let wind = Vector3::new(u(-15.0, 15.0), u(-15.0, 15.0), u(-5.0, 5.0));
+                let fc = FlightCondition::evaluate(&env, &state, &wind);
+                let (h, v) = FlightCondition::altitude_and_airspeed(&env, &state, &wind);
+                assert_eq!(h.to_bits(), fc.geodetic.altitude_m.to_bits());
+                assert_eq!(v.to_bits(), fc.airspeed_mps.to_bits());
+            }
         }
     }
 }

@@ -834,7 +834,6 @@ impl RunLog {
                 self.flush()?;
             }
         }
-        let path = self.path.clone();
         let s = &mut self.slots[slot];
         let header = MessageHeader {
             channel_id: s.id,
@@ -842,12 +841,11 @@ impl RunLog {
             log_time: t_ns,
             publish_time: t_ns,
         };
-        let w = self
-            .writer
-            .as_mut()
-            .ok_or_else(|| Error::log(&path, "the log is finished"))?;
+        let Some(w) = self.writer.as_mut() else {
+            return Err(Error::log(&self.path, "the log is finished"));
+        };
         w.write_to_known_channel(&header, data)
-            .map_err(|e| mcap_error(&path, e))?;
+            .map_err(|e| mcap_error(&self.path, e))?;
         s.sequence = s.sequence.wrapping_add(1);
         s.count += 1;
         self.chunk.start_ns.get_or_insert(t_ns);

@@ -719,13 +719,14 @@ pub fn run(
         // 2. Wind at t, from the state's height and airspeed (a steady wind needs neither).
         if varying_wind || k == 0 {
             let body = AircraftState::from_vector(&x).body;
-            let fc0 = FlightCondition::evaluate(env, &body, &wind.wind_ned_mps());
+            let (altitude_m, airspeed_mps) =
+                FlightCondition::altitude_and_airspeed(env, &body, &wind.wind_ned_mps());
             wind.step(
                 if k == 0 { 0.0 } else { h },
                 t,
                 &Vector3::zeros(),
-                fc0.geodetic.altitude_m - env.ground_altitude_m,
-                fc0.airspeed_mps,
+                altitude_m - env.ground_altitude_m,
+                airspeed_mps,
             );
         }
         let w_ned = wind.wind_ned_mps();

@@ -1,7 +1,7 @@
 //! A time history as named columns, and its CSV form.
 use crate::error::{Error, Result};
 use crate::output::write_atomic;
-use std::fmt::Write as _;
+use serde_json::ser::{CompactFormatter, Formatter};
 use std::path::Path;
 
 /// A table of named columns of equal length; the first is usually `time`.
@@ -58,20 +58,24 @@ impl Trajectory {
         self.len() == 0
     }
 
-    /// The table as CSV text (header line, then rows with full round-trip precision).
+    /// The table as CSV text (header line, then rows with full round-trip precision:
+    /// the shortest decimal form that reads back to the same `f64`, `NaN`, `inf`, `-inf`).
     pub fn to_csv(&self) -> String {
-        let mut s = self.names.join(",");
-        s.push('\n');
+        let mut s = self.names.join(",").into_bytes();
+        s.push(b'\n');
+        // A row is about 16 bytes per column.
+        s.reserve(self.len() * self.columns.len() * 16);
         for r in 0..self.len() {
             for (i, c) in self.columns.iter().enumerate() {
                 if i > 0 {
-                    s.push(',');
+                    s.push(b',');
                 }
-                let _ = write!(s, "{:e}", c[r]);
+                push_number(&mut s, c[r]);
             }
-            s.push('\n');
+            s.push(b'\n');
         }
-        s
+        // Only ASCII was written after the (UTF-8) names.
+        String::from_utf8(s).unwrap_or_default()
     }
 
     /// Writes the CSV form to `path` atomically.
@@ -119,5 +123,66 @@ impl Trajectory {
             t.push_row(&row);
         }
         Ok(t)
+    }
+}
+
+/// Appends `x` in its shortest round-trip decimal form (serde_json's float formatter),
+/// or `NaN`, `inf`, `-inf`, all of which `str::parse::<f64>` reads back.
+fn push_number(out: &mut Vec<u8>, x: f64) {
+    if x.is_finite() {
+        // Writing into a Vec cannot fail.
+        let _ = CompactFormatter.write_f64(out, x);
+    } else if x.is_nan() {
+        out.extend_from_slice(b"NaN");
+    } else if x > 0.0 {
+        out.extend_from_slice(b"inf");
+    } else {
+        out.extend_from_slice(b"-inf");
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn csv_numbers_read_back_bit_for_bit() {
+        let values = [
+            0.0,
+            -0.0,
+            1.0,
+            -2.5,
+            0.1,
+            1.0 / 3.0,
+            -1e-300,
+            5e-324,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+            123_456_789.123_456_78,
+            1e23,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ];
+        let mut t = Trajectory::new(&["time", "x"]);
+        for (i, &v) in values.iter().enumerate() {
+            t.push_row(&[i as f64, v]);
+        }
+        let dir = std::env::temp_dir().join(format!("tiltsim-csv-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("t.csv");
+        t.write_csv(&path).unwrap();
+        let back = Trajectory::read_csv(&path).unwrap();
+        let _ = std::fs::remove_dir_all(&dir);
+        assert_eq!(back.names(), t.names());
+        let x = back.column("x").unwrap();
+        assert_eq!(x.len(), values.len());
+        for (a, b) in values.iter().zip(x) {
+            assert!(
+                a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()),
+                "{a:e} read back as {b:e}"
+            );
+        }
+        assert!(t.to_csv().starts_with("time,x\n0.0,0.0\n1.0,-0.0\n"));
     }
 }
