@@ -19,6 +19,7 @@ pub mod atmosphere;
 mod bounds;
 pub mod coefficient_body;
 pub mod earth;
+pub mod evaluator;
 pub mod flight_condition;
 pub mod hover;
 pub mod integrator;

@@ -27,7 +27,7 @@ use crate::landing_gear::{GearBodyState, GearInputs, GearOutput, LandingGear};
 use crate::motor::{Motor, MotorHealth};
 use crate::propeller::{density_in_range, speed_in_range, Propeller, RotorInflow, RotorLoads};
 use crate::rigid_body::{self, Loads, MassProperties, RigidBodyState};
-use crate::rotor_coupling::{Coupler, RotorBody, RotorMotion};
+use crate::rotor_coupling::{Coupler, RotorBody, RotorMotion, RotorPose};
 use core::f64::consts::PI;
 use nalgebra::{SVector, Vector3};
 
@@ -248,7 +248,7 @@ impl TiltRotor {
         faults: &Faults,
         wind_ned_mps: &Vector3<f64>,
     ) -> (StateVector, Outputs) {
-        self.evaluate::<WithOutputs>(env, x, cmd, faults, wind_ned_mps)
+        self.evaluate::<WithOutputs>(env, x, cmd, faults, wind_ned_mps, &mut FreshPoses)
     }
 
     /// The state derivative alone (what an integrator needs): the same evaluation as
@@ -261,18 +261,20 @@ impl TiltRotor {
         faults: &Faults,
         wind_ned_mps: &Vector3<f64>,
     ) -> StateVector {
-        self.evaluate::<NoOutputs>(env, x, cmd, faults, wind_ned_mps)
+        self.evaluate::<NoOutputs>(env, x, cmd, faults, wind_ned_mps, &mut FreshPoses)
             .0
     }
 
-    /// The evaluation behind [`Self::derivative`] and [`Self::rate`].
-    fn evaluate<K: OutputKind>(
+    /// The evaluation behind [`Self::derivative`] and [`Self::rate`] (and those of
+    /// [`crate::evaluator::Evaluator`]), with the rotor poses from `poses`.
+    pub(crate) fn evaluate<K: OutputKind>(
         &self,
         env: &Environment,
         x: &StateVector,
         cmd: &Commands,
         faults: &Faults,
         wind_ned_mps: &Vector3<f64>,
+        poses: &mut impl PoseSource,
     ) -> (StateVector, K::Out) {
         let s = AircraftState::from_vector(x);
         let nr = self.rotors_used();
@@ -295,7 +297,7 @@ impl TiltRotor {
         let rho = density_in_range(fc.air.density_kgpm3);
         for (i, unit) in self.rotors.iter().enumerate().take(nr) {
             let (motion, n_dot) = self.rotor_motion(i, &s, cmd, faults);
-            let ps = unit.body.pose(&motion);
+            let ps = poses.pose(i, &unit.body, &motion);
             coupler.add(&unit.body, &motion, &ps);
             let v_hub_b = fc.v_air_b_mps + w_air.cross(&ps.hub_b_m) + ps.hub_rate_b_mps;
             let v_hub_r = ps.c_br.transpose() * v_hub_b;
@@ -402,8 +404,25 @@ impl TiltRotor {
     }
 }
 
+/// Where [`TiltRotor::evaluate`] gets rotor `i`'s pose: `body.pose(motion)`, computed or
+/// remembered.
+pub(crate) trait PoseSource {
+    /// The pose of rotor `i` (assembly `body`) at `motion`.
+    fn pose(&mut self, i: usize, body: &RotorBody, motion: &RotorMotion) -> RotorPose;
+}
+
+/// Every pose computed.
+struct FreshPoses;
+
+impl PoseSource for FreshPoses {
+    #[inline(always)]
+    fn pose(&mut self, _i: usize, body: &RotorBody, motion: &RotorMotion) -> RotorPose {
+        body.pose(motion)
+    }
+}
+
 /// What [`TiltRotor::evaluate`] returns besides the derivative: the outputs, or nothing.
-trait OutputKind {
+pub(crate) trait OutputKind {
     /// Whether the outputs are built (the per-rotor outputs are kept only then).
     const WANTED: bool;
     /// The returned value.
@@ -413,7 +432,7 @@ trait OutputKind {
 }
 
 /// Outputs not wanted (integration).
-struct NoOutputs;
+pub(crate) struct NoOutputs;
 
 impl OutputKind for NoOutputs {
     const WANTED: bool = false;
@@ -422,7 +441,7 @@ impl OutputKind for NoOutputs {
 }
 
 /// Outputs wanted.
-struct WithOutputs;
+pub(crate) struct WithOutputs;
 
 impl OutputKind for WithOutputs {
     const WANTED: bool = true;

@@ -5,6 +5,7 @@
 //! alone, the same steps) — medians of five runs each, measured in the same process.
 //!
 //! `cargo bench -p sim-cli --bench sil_run`
+use fdm_core::evaluator::Evaluator;
 use fdm_core::integrator::rk4_step;
 use fdm_core::tiltrotor::{Faults, StateVector};
 use fdm_core::Vector3;
@@ -51,7 +52,8 @@ fn main() {
         let (st, cmd) = initial_point(&s).expect("trim");
         let m = &s.aircraft.model;
         let faults = Faults::default();
-        let mut f = |_t: f64, x: &StateVector| m.rate(&s.env, x, &cmd, &faults, &Vector3::zeros());
+        let mut ev = Evaluator::new(m);
+        let mut f = |_t: f64, x: &StateVector| ev.rate(&s.env, x, &cmd, &faults, &Vector3::zeros());
         let h = s.plant_step_s;
         let t0 = Instant::now();
         let mut x = st.to_vector();

@@ -602,6 +602,8 @@ pub fn run(
     });
 
     let mut x = state0.to_vector();
+    // The model's evaluations, each rotor's pose computed again only when its tilt moved.
+    let mut ev = fdm_core::evaluator::Evaluator::new(m);
     // The stitched plant, when the scenario flies one.
     let st_map = crate::stitch_build::state_map(a);
     let st_frame = fdm_core::linearize::Frame::at(env, &state0);
@@ -740,7 +742,7 @@ pub fn run(
         let mut k1 = None;
         let st = AircraftState::from_vector(&x);
         if sensing || tick || log_tick {
-            let (dx, out) = m.derivative(env, &x, &applied, &faults, &w_ned);
+            let (dx, out) = ev.derivative(env, &x, &applied, &faults, &w_ned);
             evaluations += 1;
             if sensing {
                 sensors.sample(t, &truth(&st, &out, s.start_lat_lon_rad));
@@ -781,7 +783,7 @@ pub fn run(
                 Some(v) => v,
                 None => {
                     evaluations += 1;
-                    m.derivative(env, &x, &applied, &faults, &w_ned)
+                    ev.derivative(env, &x, &applied, &faults, &w_ned)
                 }
             };
             k1 = Some((dx, out));
@@ -851,10 +853,10 @@ pub fn run(
                 Some((dx, _)) => dx,
                 None => {
                     evaluations += 1;
-                    m.rate(env, &x, &applied, &faults, &w_ned)
+                    ev.rate(env, &x, &applied, &faults, &w_ned)
                 }
             };
-            let mut f = |y: &StateVector| m.rate(env, y, &applied, &faults, &w_ned);
+            let mut f = |y: &StateVector| ev.rate(env, y, &applied, &faults, &w_ned);
             integrate(s.integrator, &x, first, h, &mut f, &mut evaluations)
         };
         normalize_quaternion(&mut x1);

@@ -1,0 +1,97 @@
+//! Repeated evaluations of one model that remember each rotor's pose.
+//!
+//! A rotor's pose ([`RotorBody::pose`]: `C_br(δ) = R(a, δ) C_br0`, the hub position, the
+//! hub's velocity and acceleration from δ̇, δ̈, the inertia `C_br J^r C_rb`) is a pure
+//! function of the assembly's parameters and of `(δ, δ̇, δ̈)`. An integrator evaluates the
+//! model several times per step, and while a tilt holds still (at its command, stuck, or
+//! a rotor that does not tilt) every evaluation finds the same `(δ, δ̇, δ̈)`: the
+//! [`Evaluator`] keeps each rotor's last pose with the bit patterns of its `(δ, δ̇, δ̈)` and
+//! computes a pose again only when one of them changed. It borrows the model, so the
+//! parameters cannot change under the remembered poses; its derivatives and outputs are
+//! those of [`TiltRotor::rate`] and [`TiltRotor::derivative`] bit for bit.
+use crate::flight_condition::Environment;
+use crate::rotor_coupling::{RotorBody, RotorMotion, RotorPose};
+use crate::tiltrotor::{
+    Commands, Faults, NoOutputs, Outputs, PoseSource, StateVector, TiltRotor, WithOutputs,
+    MAX_ROTORS,
+};
+use nalgebra::Vector3;
+
+/// Evaluations of `model` with each rotor's last pose remembered (module header).
+#[derive(Clone, Debug)]
+pub struct Evaluator<'a> {
+    model: &'a TiltRotor,
+    poses: PoseMemo,
+}
+
+impl<'a> Evaluator<'a> {
+    /// Evaluations of `model`, nothing remembered yet.
+    pub fn new(model: &'a TiltRotor) -> Self {
+        Self {
+            model,
+            poses: PoseMemo {
+                last: [None; MAX_ROTORS],
+            },
+        }
+    }
+
+    /// The model evaluated.
+    pub fn model(&self) -> &'a TiltRotor {
+        self.model
+    }
+
+    /// [`TiltRotor::rate`] (the same bits).
+    pub fn rate(
+        &mut self,
+        env: &Environment,
+        x: &StateVector,
+        cmd: &Commands,
+        faults: &Faults,
+        wind_ned_mps: &Vector3<f64>,
+    ) -> StateVector {
+        self.model
+            .evaluate::<NoOutputs>(env, x, cmd, faults, wind_ned_mps, &mut self.poses)
+            .0
+    }
+
+    /// [`TiltRotor::derivative`] (the same bits).
+    pub fn derivative(
+        &mut self,
+        env: &Environment,
+        x: &StateVector,
+        cmd: &Commands,
+        faults: &Faults,
+        wind_ned_mps: &Vector3<f64>,
+    ) -> (StateVector, Outputs) {
+        self.model
+            .evaluate::<WithOutputs>(env, x, cmd, faults, wind_ned_mps, &mut self.poses)
+    }
+}
+
+/// Each rotor's last `(δ, δ̇, δ̈)` bit patterns and the pose computed from them.
+#[derive(Clone, Debug)]
+struct PoseMemo {
+    last: [Option<([u64; 3], RotorPose)>; MAX_ROTORS],
+}
+
+impl PoseSource for PoseMemo {
+    #[inline(always)]
+    fn pose(&mut self, i: usize, body: &RotorBody, motion: &RotorMotion) -> RotorPose {
+        let key = [
+            motion.tilt_rad.to_bits(),
+            motion.tilt_rate_radps.to_bits(),
+            motion.tilt_accel_radps2.to_bits(),
+        ];
+        let Some(slot) = self.last.get_mut(i) else {
+            return body.pose(motion);
+        };
+        match slot {
+            Some((k, pose)) if *k == key => *pose,
+            _ => {
+                let pose = body.pose(motion);
+                *slot = Some((key, pose));
+                pose
+            }
+        }
+    }
+}
