@@ -100,7 +100,7 @@ def test_trim_result_fields(evtol, evtol_hover, root):
     assert r.residual.shape == (6,)
     assert r.residual_norm == pytest.approx(float(np.linalg.norm(r.residual)), rel=1e-9)
     # The hover distribution the solver starts from may already balance the aircraft.
-    assert r.iterations >= 0 and r.evaluations >= 1
+    assert isinstance(r.iterations, int) and r.evaluations >= 1 + r.iterations
     assert r.active_bounds == [] and r.active_bound_details == []
     assert r.condition["airspeed_mps"] == 0.0 and r.failed_rotors == []
     assert np.all(np.isfinite(r.euler_deg)) and abs(r.euler_deg[1]) < 30.0

@@ -142,7 +142,9 @@ fn errors(condition: &str, initial: &str) -> Errors {
     e
 }
 
+/// The largest error (a NaN error fails: `f64::max` would drop it).
 fn worst(v: &[f64]) -> f64 {
+    assert!(v.iter().all(|e| e.is_finite()), "non-finite error in {v:?}");
     v.iter().copied().fold(0.0, f64::max)
 }
 

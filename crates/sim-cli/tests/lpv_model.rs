@@ -89,7 +89,7 @@ fn grid_models_predict_the_nonlinear_model() {
             g.tilt_rad.to_degrees()
         );
         assert!(
-            e4 < 0.02 && e4 < e1 / 2.5,
+            e4 < 0.005 && e1 > 3.0 * e4,
             "tilt {:.0}°: {e1} → {e4}",
             g.tilt_rad.to_degrees()
         );

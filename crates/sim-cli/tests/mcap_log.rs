@@ -568,9 +568,21 @@ with open(sys.argv[1], "rb") as f:
 print(json.dumps(out))
 "#;
 
+/// `TILTSIM_REQUIRE_MCAP=1` (set by `scripts/python-tests`, which runs this test with its
+/// virtual environment's interpreter): a missing `mcap` or `pytest` fails the test instead
+/// of skipping it.
+fn python_required() -> bool {
+    std::env::var("TILTSIM_REQUIRE_MCAP").is_ok_and(|v| v == "1")
+}
+
 #[test]
 fn official_python_reader_opens_the_log() {
     if !python_has("mcap") {
+        assert!(
+            !python_required(),
+            "`{} -c 'import mcap'` failed and TILTSIM_REQUIRE_MCAP=1",
+            python()
+        );
         println!(
             "skipped: `{} -c 'import mcap'` failed (pip install mcap to run this check)",
             python()
@@ -637,6 +649,10 @@ fn official_python_reader_opens_the_log() {
             "{text}"
         );
     } else {
+        assert!(
+            !python_required(),
+            "pytest not installed and TILTSIM_REQUIRE_MCAP=1"
+        );
         println!("pytest not installed: test_mcap_official_reader.py not run");
     }
 }

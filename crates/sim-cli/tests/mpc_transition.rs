@@ -230,7 +230,7 @@ fn bad_mpc_settings_name_the_file_and_key() {
         (
             "[controller]\nkind = \"mpc\"\ncruise_speed_mps = -3.0\n",
             "controller.cruise_speed_mps",
-            "",
+            "must be a finite positive number, got -3",
         ),
     ] {
         let p = dir.join("bad.toml");
