@@ -122,9 +122,28 @@ fn a_recorded_problem_at_the_thrust_limit_converges() {
     }
     assert!(cost < start_cost);
     // Optimality: g ≥ 0 on a lower bound, ≤ 0 on an upper one, 0 when free, relative to
-    // the terms that make it up.
+    // the terms that make it up; and the roles are where the command is: on its bound
+    // (position limit or the rate limit over dt, computed here) or inside both.
     let mut worst = 0.0_f64;
     for i in (0..N).filter(|&i| !limits.failed[i]) {
+        let f = |x: Real| f64::from(x);
+        let pos = f(limits.position[i]);
+        let step = f(limits.rate_max_per_s[i]) * f(dt_s);
+        let lower = f(limits.position_min[i]).max(pos - step);
+        let upper = f(limits.position_max[i]).min(pos + step);
+        let u = f(out.command[i]);
+        let tol = 1e-9 * (1.0 + lower.abs().max(upper.abs()));
+        let placed = match out.roles[i] {
+            ActuatorRole::AtLower => (u - lower).abs() <= tol,
+            ActuatorRole::AtUpper => (u - upper).abs() <= tol,
+            ActuatorRole::Free => u >= lower - tol && u <= upper + tol,
+            ActuatorRole::Failed | ActuatorRole::Excluded => false,
+        };
+        assert!(
+            placed,
+            "actuator {i}: {:?} at {u}, bounds [{lower}, {upper}]",
+            out.roles[i]
+        );
         let (g, scale) = gradient[i];
         let violation = match out.roles[i] {
             ActuatorRole::AtLower => (-g).max(0.0),

@@ -9,7 +9,7 @@ use fdm_core::quaternion::EulerAngles;
 use fdm_core::tiltrotor::{AircraftState, Commands, Faults, MAX_ROTORS};
 use fdm_core::trim::{Condition, Problem, Status, Unknown};
 use fdm_core::Vector3;
-use nalgebra::Matrix4;
+use nalgebra::{Complex, Matrix4};
 
 const U: usize = 0;
 const V: usize = 1;
@@ -136,9 +136,32 @@ fn hover_without_augmentation_has_an_unstable_oscillation() {
     let eig = a4.complex_eigenvalues();
     eprintln!("hover longitudinal eigenvalues: {eig:?}");
     let unstable: Vec<_> = eig.iter().filter(|l| l.re > 1e-6).collect();
+    let pair = unstable
+        .iter()
+        .find(|l| l.im > 1e-3)
+        .unwrap_or_else(|| panic!("expected an unstable oscillatory hover mode, {eig:?}"));
+    // Its cause, the classical hover cubic (speed stability and pitch damping, the heave
+    // decoupled at hover): s³ − (X_u + M_q) s² + X_u M_q s − g_θ M_u = 0 with
+    // g_θ = ∂u̇/∂θ = −g; a forward speed pitches the nose up (M_u > 0) and pitch is
+    // damped (M_q < 0). Its complex root, by Newton from the eigenvalue, stays within 1 %
+    // of it (the neglected couplings X_q, X_w, M_w, Z_u vanish or nearly so here).
+    let (x_u, x_th) = (lin.a[(U, U)], lin.a[(U, THETA)]);
+    let (m_u, m_q) = (lin.a[(Q, U)], lin.a[(Q, Q)]);
+    assert!(m_u > 0.0 && m_q < 0.0, "M_u = {m_u}, M_q = {m_q}");
+    assert!((x_th + G).abs() < 1e-6 * G, "∂u̇/∂θ = {x_th}");
+    let c = [-(x_u + m_q), x_u * m_q, -x_th * m_u];
+    let cubic = |z: Complex<f64>| ((z + c[0]) * z + c[1]) * z + c[2];
+    let slope = |z: Complex<f64>| (z * 3.0 + c[0] * 2.0) * z + c[1];
+    let mut z = **pair;
+    for _ in 0..50 {
+        z -= cubic(z) / slope(z);
+    }
+    let abs = |z: Complex<f64>| z.norm_sqr().sqrt();
+    eprintln!("hover cubic root {z} (X_u {x_u:.4}, M_u {m_u:.4}, M_q {m_q:.4})");
+    assert!(abs(cubic(z)) < 1e-12, "no root near {pair}");
     assert!(
-        unstable.iter().any(|l| l.im.abs() > 1e-3),
-        "expected an unstable oscillatory hover mode, eigenvalues {eig:?}"
+        abs(z - **pair) < 0.01 * abs(**pair) && z.re > 0.0,
+        "hover cubic root {z} against the eigenvalue {pair}"
     );
     let _ = (LIN_STATE_LEN, MAX_ROTORS);
 }

@@ -117,6 +117,22 @@ fn random_systems_give_small_residuals_and_stable_closed_loops() {
             "case {case}: CARE residual {}",
             s.relative_residual
         );
+        // The residuals recomputed here from P and K alone: AᵀP + PA − PBK + Q = 0 and
+        // RK = BᵀP (so K = R⁻¹BᵀP), relative to the size of the terms.
+        let p = &s.p;
+        let at_p = a.transpose() * p;
+        let scale = max_abs(&at_p).max(max_abs(&q)).max(max_abs(p));
+        let care_res = &at_p + p * &a - p * &b * &k + &q;
+        assert!(
+            max_abs(&care_res) < 1e-9 * scale,
+            "case {case}: recomputed CARE residual {}",
+            max_abs(&care_res) / scale
+        );
+        let bt_p = b.transpose() * p;
+        assert!(
+            max_abs(&(&r * &k - &bt_p)) < 1e-9 * max_abs(&bt_p).max(1.0),
+            "case {case}: RK ≠ BᵀP"
+        );
         for (re, _) in eigenvalues(&(&a - &b * &k)) {
             assert!(re < 0.0, "case {case}: closed loop not stable ({re})");
         }
@@ -126,6 +142,22 @@ fn random_systems_give_small_residuals_and_stable_closed_loops() {
             sd.relative_residual < 1e-9,
             "case {case}: DARE residual {}",
             sd.relative_residual
+        );
+        // Recomputed: AᵀPA − AᵀPB K + Q − P = 0 and (R + BᵀPB) K = BᵀPA.
+        let pd = &sd.p;
+        let at_pa = ad.transpose() * pd * &ad;
+        let scale = max_abs(&at_pa).max(max_abs(&q)).max(max_abs(pd));
+        let dare_res = &at_pa - ad.transpose() * pd * &b * &kd + &q - pd;
+        assert!(
+            max_abs(&dare_res) < 1e-9 * scale,
+            "case {case}: recomputed DARE residual {}",
+            max_abs(&dare_res) / scale
+        );
+        let bt_pa = b.transpose() * pd * &ad;
+        let gain_res = (&r + b.transpose() * pd * &b) * &kd - &bt_pa;
+        assert!(
+            max_abs(&gain_res) < 1e-9 * max_abs(&bt_pa).max(1.0),
+            "case {case}: (R + BᵀPB) K ≠ BᵀPA"
         );
         for (re, im) in eigenvalues(&(&ad - &b * &kd)) {
             assert!(
