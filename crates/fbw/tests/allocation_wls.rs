@@ -311,11 +311,12 @@ fn compare_with_clarabel<const M: usize, const N: usize>(
     cases: usize,
     request_scale: f64,
     failures: usize,
-) -> (f64, f64) {
+) -> (f64, f64, usize) {
     let mut rng = Rng::new(seed);
     let mut worst = 0.0_f64;
     let mut worst_raw = 0.0_f64;
     let mut iterations = 0.0;
+    let mut unmet = 0;
     for case in 0..cases {
         let p = random_problem::<M, N>(&mut rng, request_scale, failures);
         let mut allocator = WlsAllocator::new(p.settings).unwrap();
@@ -335,14 +336,17 @@ fn compare_with_clarabel<const M: usize, const N: usize>(
             );
         }
         iterations += out.iterations as f64;
+        if out.unachieved.norm() > 1e-3 * p.v.norm().max(1.0) {
+            unmet += 1;
+        }
     }
     println!(
         "{M} x {N}, request x{request_scale}, {failures} failed, {cases} cases: \
          max |u − u_clarabel| = {worst:.1e} (clarabel before polishing {worst_raw:.1e}), \
-         mean iterations {:.1}",
+         mean iterations {:.1}, {unmet} requests not met",
         iterations / cases as f64
     );
-    (worst, iterations / cases as f64)
+    (worst, iterations / cases as f64, unmet)
 }
 
 #[test]
@@ -354,7 +358,7 @@ fn feasible_requests_match_clarabel() {
 
 #[test]
 fn infeasible_requests_match_clarabel_and_report_the_true_residual() {
-    for (name, (worst, iters)) in [
+    for (name, (worst, iters, unmet)) in [
         ("3 x 8", compare_with_clarabel::<3, 8>(11, 300, 4.0, 0)),
         ("6 x 24", compare_with_clarabel::<6, 24>(12, 300, 4.0, 0)),
         (
@@ -363,7 +367,13 @@ fn infeasible_requests_match_clarabel_and_report_the_true_residual() {
         ),
     ] {
         println!(
-            "infeasible {name}: max |u − u_clarabel| = {worst:.2e}, mean iterations {iters:.1}"
+            "infeasible {name}: max |u − u_clarabel| = {worst:.2e}, mean iterations {iters:.1}, \
+             {unmet} of 300 not met"
+        );
+        // The requests at 4× are mostly out of reach (what the test is about).
+        assert!(
+            unmet > 150,
+            "{name}: only {unmet} of 300 requests out of reach"
         );
     }
 }

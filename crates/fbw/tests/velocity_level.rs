@@ -205,6 +205,24 @@ fn commands_outside_the_envelope_are_limited_and_reported() {
         o = vl.step(&input);
     }
     assert!(o.climb_ref_mps <= 6.0 + 1e-12, "{}", o.climb_ref_mps);
+    // The airspeed reference leads the (still zero) airspeed by at most its lead …
+    assert!(
+        o.airspeed_ref_mps <= p.airspeed_ref_lead_mps + 1e-9,
+        "{}",
+        o.airspeed_ref_mps
+    );
+    // … and, with the aircraft at 30 m/s, the command capped at the schedule's 26 m/s
+    // pulls it below the airspeed by the lead (40 m/s would have pushed it above).
+    input.pitot_mps = 30.0;
+    input.ground_speed_mps = 30.0;
+    for _ in 0..2000 {
+        o = vl.step(&input);
+    }
+    assert!(
+        (o.airspeed_ref_mps - (30.0 - p.airspeed_ref_lead_mps)).abs() < 0.01,
+        "{}",
+        o.airspeed_ref_mps
+    );
     input.airspeed_cmd_mps = 20.0;
     input.climb_cmd_mps = -1.0;
     let o = vl.step(&input);

@@ -147,11 +147,11 @@ fn angular_and_linear_momentum_are_conserved_and_spin_up_counter_rotates_the_bod
         "worst relative drift over 20 s: angular momentum {worst_h:.2e}, linear {worst_p:.2e}"
     );
     assert!(
-        worst_h < 1e-9,
+        worst_h < 1e-11,
         "angular momentum drift {worst_h:e} (relative)"
     );
     assert!(
-        worst_p < 1e-9,
+        worst_p < 1e-11,
         "linear momentum drift {worst_p:e} (relative)"
     );
     // The tilt motion must really have coupled into the body (the test can fail).
