@@ -1,6 +1,8 @@
 //! A time history as named columns, and its CSV form.
 use crate::error::{Error, Result};
+#[cfg(feature = "full")]
 use crate::output::write_atomic;
+#[cfg(feature = "full")]
 use serde_json::ser::{CompactFormatter, Formatter};
 use std::path::Path;
 
@@ -60,6 +62,8 @@ impl Trajectory {
 
     /// The table as CSV text (header line, then rows with full round-trip precision:
     /// the shortest decimal form that reads back to the same `f64`, `NaN`, `inf`, `-inf`).
+    /// With the `full` feature (serde_json's float formatter).
+    #[cfg(feature = "full")]
     pub fn to_csv(&self) -> String {
         let mut s = self.names.join(",").into_bytes();
         s.push(b'\n');
@@ -79,6 +83,7 @@ impl Trajectory {
     }
 
     /// Writes the CSV form to `path` atomically.
+    #[cfg(feature = "full")]
     pub fn write_csv(&self, path: &Path) -> Result<()> {
         write_atomic(path, self.to_csv().as_bytes())
     }
@@ -128,6 +133,7 @@ impl Trajectory {
 
 /// Appends `x` in its shortest round-trip decimal form (serde_json's float formatter),
 /// or `NaN`, `inf`, `-inf`, all of which `str::parse::<f64>` reads back.
+#[cfg(feature = "full")]
 fn push_number(out: &mut Vec<u8>, x: f64) {
     if x.is_finite() {
         // Writing into a Vec cannot fail.
@@ -141,7 +147,7 @@ fn push_number(out: &mut Vec<u8>, x: f64) {
     }
 }
 
-#[cfg(test)]
+#[cfg(all(test, feature = "full"))]
 mod tests {
     use super::*;
 
