@@ -91,11 +91,17 @@ pub struct AirData {
 }
 
 impl AirData {
+    /// True airspeed `V = |v_air_b|` [m/s] of the air-relative velocity (body axes, m/s).
+    pub fn airspeed_of(v_air_b_mps: &Vector3<f64>) -> f64 {
+        let (u, v, w) = (v_air_b_mps.x, v_air_b_mps.y, v_air_b_mps.z);
+        sqrt(u * u + v * v + w * w)
+    }
+
     /// Air data from the air-relative body velocity `v_air_b_mps` [m/s] (body axes) and
     /// the air density `density_kgpm3` [kg/m³]. Safe at zero airspeed (α = β = 0).
     pub fn new(v_air_b_mps: Vector3<f64>, density_kgpm3: f64) -> Self {
         let (u, v, w) = (v_air_b_mps.x, v_air_b_mps.y, v_air_b_mps.z);
-        let airspeed_mps = sqrt(u * u + v * v + w * w);
+        let airspeed_mps = Self::airspeed_of(&v_air_b_mps);
         let (alpha_rad, beta_rad) = if airspeed_mps > 0.0 {
             (atan2(w, u), asin((v / airspeed_mps).clamp(-1.0, 1.0)))
         } else {

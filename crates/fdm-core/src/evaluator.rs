@@ -35,11 +35,6 @@ impl<'a> Evaluator<'a> {
         }
     }
 
-    /// The model evaluated.
-    pub fn model(&self) -> &'a TiltRotor {
-        self.model
-    }
-
     /// [`TiltRotor::rate`] (the same bits).
     pub fn rate(
         &mut self,

@@ -77,20 +77,15 @@ impl FlightCondition {
     }
 
     /// The geodetic altitude \[m\] and true airspeed [m/s] of [`Self::evaluate`] (the same
-    /// operations, so the same bits), without the rest of the condition: what a wind model
+    /// functions, so the same bits), without the rest of the condition: what a wind model
     /// needs once per plant step.
     pub fn altitude_and_airspeed(
         env: &Environment,
         state: &RigidBodyState,
         wind_ned_mps: &Vector3<f64>,
     ) -> (f64, f64) {
-        let geodetic = env.earth.geodetic(&state.pos_e_m);
-        let q_nb = env.earth.q_en(&geodetic).conjugate().mul(&state.q_eb);
-        let v = state.v_b_mps - q_nb.inverse_rotate(wind_ned_mps);
-        (
-            geodetic.altitude_m,
-            libm::sqrt(v.x * v.x + v.y * v.y + v.z * v.z),
-        )
+        let (geodetic, _, v_air_b) = position_and_air_velocity(env, state, wind_ned_mps);
+        (geodetic.altitude_m, AirData::airspeed_of(&v_air_b))
     }
 
     /// Evaluates the flight condition of `state` in `env` with the wind `wind_ned_mps`.
@@ -99,11 +94,8 @@ impl FlightCondition {
         state: &RigidBodyState,
         wind_ned_mps: &Vector3<f64>,
     ) -> Self {
-        let geodetic = env.earth.geodetic(&state.pos_e_m);
-        let q_en = env.earth.q_en(&geodetic);
-        let q_nb = q_en.conjugate().mul(&state.q_eb);
+        let (geodetic, q_nb, v_air_b) = position_and_air_velocity(env, state, wind_ned_mps);
         let v_ned = q_nb.rotate(&state.v_b_mps);
-        let v_air_b = state.v_b_mps - q_nb.inverse_rotate(wind_ned_mps);
         let air = env.atmosphere.at_geometric(geodetic.altitude_m);
         let ad = AirData::new(v_air_b, air.density_kgpm3);
         let airspeed = ad.airspeed_mps;
@@ -139,10 +131,23 @@ impl FlightCondition {
     }
 }
 
+/// The geodetic position, the attitude relative to local NED `q_nb = q_en* ⊗ q_eb` and
+/// the air-relative velocity in body axes `v_b - C_bn w_n`.
+fn position_and_air_velocity(
+    env: &Environment,
+    state: &RigidBodyState,
+    wind_ned_mps: &Vector3<f64>,
+) -> (Geodetic, Quaternion, Vector3<f64>) {
+    let geodetic = env.earth.geodetic(&state.pos_e_m);
+    let q_nb = env.earth.q_en(&geodetic).conjugate().mul(&state.q_eb);
+    let v_air_b = state.v_b_mps - q_nb.inverse_rotate(wind_ned_mps);
+    (geodetic, q_nb, v_air_b)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::earth::{FlatEarth, Geodetic, Wgs84};
+    use crate::earth::{FlatEarth, Wgs84};
     use crate::quaternion::EulerAngles;
     use crate::random::stream;
 
