@@ -11,6 +11,10 @@ synthetic one::
 message counts against the summary's statistics, the metadata records and a few values;
 for the synthetic log (metadata ``run.generator == "synthetic"``) the values are checked
 against the formulas of ``sim_cli::log_mcap::synthetic_state``.
+
+Log format 2: ``/state``, ``/forces``, ``/actuators``, ``/sensors`` and ``/pilot`` are
+protobuf (decoded here with ``mcap-protobuf-support``, PyPI ``mcap-protobuf-support``),
+the other channels JSON.
 """
 
 from __future__ import annotations
@@ -41,6 +45,8 @@ SCHEMAS = {
     "/pose": "foxglove.PoseInFrame",
 }
 
+PROTOBUF = {"/state", "/forces", "/actuators", "/sensors", "/pilot"}
+
 Decoded = Tuple[str, int, Dict[str, Any]]
 
 
@@ -65,12 +71,32 @@ def summary(sample: Path) -> Any:
     return s
 
 
+def _decoded(schema: Any, channel: Any, data: bytes, decoders: Dict[int, Any]) -> Dict[str, Any]:
+    """A message as a dict: JSON parsed, protobuf through the official decoder."""
+    if channel.message_encoding == "json":
+        return json.loads(data)
+    from google.protobuf.json_format import MessageToDict
+    from mcap_protobuf.decoder import DecoderFactory
+
+    if channel.id not in decoders:
+        decoders[channel.id] = DecoderFactory().decoder_for(channel.message_encoding, schema)
+    return MessageToDict(
+        decoders[channel.id](data),
+        preserving_proto_field_name=True,
+        always_print_fields_with_no_presence=True,
+    )
+
+
 @pytest.fixture(scope="module")
 def messages(sample: Path) -> List[Decoded]:
+    decoders: Dict[int, Any] = {}
+
     def decoded() -> Iterator[Decoded]:
         with sample.open("rb") as f:
-            for _schema, channel, message in _reader(f).iter_messages():
-                yield channel.topic, message.log_time, json.loads(message.data)
+            for schema, channel, message in _reader(f).iter_messages():
+                yield channel.topic, message.log_time, _decoded(
+                    schema, channel, message.data, decoders
+                )
 
     return list(decoded())
 
@@ -87,14 +113,26 @@ def test_channels_and_schemas(summary: Any) -> None:
         assert topic in topics, f"no channel {topic}"
         schema = summary.schemas[topics[topic].schema_id]
         assert schema.name == name
+    from google.protobuf.descriptor_pb2 import FileDescriptorSet
+
     for ch in topics.values():
         schema = summary.schemas[ch.schema_id]
-        assert schema.encoding == "jsonschema", ch.topic
-        assert ch.message_encoding == "json", ch.topic
-        body = json.loads(schema.data)
-        assert body["type"] == "object" and "properties" in body, ch.topic
-    state = json.loads(summary.schemas[topics["/state"].schema_id].data)
-    assert {"time_s", "pos_ned_m", "q_nb", "rotor_speed_revps"} <= set(state["properties"])
+        if ch.topic in PROTOBUF:
+            assert schema.encoding == "protobuf", ch.topic
+            assert ch.message_encoding == "protobuf", ch.topic
+            files = FileDescriptorSet.FromString(schema.data).file
+            declared = {f"{fd.package}.{m.name}" for fd in files for m in fd.message_type}
+            assert schema.name in declared, ch.topic
+        else:
+            assert schema.encoding == "jsonschema", ch.topic
+            assert ch.message_encoding == "json", ch.topic
+            body = json.loads(schema.data)
+            assert body["type"] == "object" and "properties" in body, ch.topic
+    (state_file,) = FileDescriptorSet.FromString(
+        summary.schemas[topics["/state"].schema_id].data
+    ).file
+    state = next(m for m in state_file.message_type if m.name == "State")
+    assert {"time_s", "pos_ned_m", "q_nb", "rotor_speed_revps"} <= {f.name for f in state.field}
 
 
 def test_counts_match_the_statistics(summary: Any, messages: List[Decoded]) -> None:
@@ -112,7 +150,7 @@ def test_counts_match_the_statistics(summary: Any, messages: List[Decoded]) -> N
 
 def test_metadata(metadata: Dict[str, Dict[str, str]]) -> None:
     assert {"tiltsim", "scenario", "aircraft", "run"} <= set(metadata)
-    assert metadata["tiltsim"]["log_format"] == "1"
+    assert metadata["tiltsim"]["log_format"] == "2"
     assert metadata["tiltsim"]["version"]
     assert {"path", "text"} <= set(metadata["scenario"])
     assert {"path", "text"} <= set(metadata["aircraft"])

@@ -341,8 +341,8 @@ def test_read_log_matches_the_run(result: tiltsim.RunResult, log: tiltsim.Log) -
     info = log.channel_info("/state")
     assert (info["schema_name"], info["schema_encoding"], info["message_encoding"]) == (
         "tiltsim.State",
-        "jsonschema",
-        "json",
+        "protobuf",
+        "protobuf",
     )
     assert log.metadata["scenario"]["text"] == result.scenario_text
     assert log.metadata["run"]["seed"] == "7"
@@ -385,21 +385,51 @@ def test_read_log_errors(tmp_path: Path) -> None:
 # --- the log, opened with the official MCAP reader ---------------------------------------
 
 
+# Log format 2: these channels are protobuf, the others JSON.
+PROTOBUF_TOPICS = {"/state", "/forces", "/actuators", "/sensors", "/pilot"}
+
+
+def _proto_message(schema: Any) -> Any:
+    """The descriptor (``DescriptorProto``) a protobuf channel's schema names."""
+    from google.protobuf.descriptor_pb2 import FileDescriptorSet
+
+    files = FileDescriptorSet.FromString(schema.data).file
+    found = [m for fd in files for m in fd.message_type if f"{fd.package}.{m.name}" == schema.name]
+    assert len(found) == 1, schema.name
+    return found[0]
+
+
 @pytest.fixture(scope="module")
 def official(log_path: Path, result: tiltsim.RunResult) -> Dict[str, Any]:
-    """Summary, metadata and every message (topic, log time, schema, decoded JSON) of our
-    log, read with ``mcap.reader.make_reader``."""
+    """Summary, metadata and every message (topic, log time, schema, decoded message as a
+    dict) of our log, read with ``mcap.reader.make_reader``: JSON parsed, protobuf through
+    ``mcap-protobuf-support``'s decoder (every field, zeros included)."""
+    from google.protobuf.json_format import MessageToDict
     from mcap.reader import make_reader
+    from mcap_protobuf.decoder import DecoderFactory
 
     with log_path.open("rb") as f:
         reader = make_reader(f)
         summary = reader.get_summary()
         metadata = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
     messages: List[Any] = []
+    factory = DecoderFactory()
+    decoders: Dict[int, Any] = {}
     with log_path.open("rb") as f:
         for schema, channel, message in make_reader(f).iter_messages(log_time_order=True):
-            assert channel.message_encoding == "json"
-            messages.append((channel.topic, message, schema, json.loads(message.data)))
+            if channel.topic in PROTOBUF_TOPICS:
+                assert channel.message_encoding == "protobuf", channel.topic
+                if channel.id not in decoders:
+                    decoders[channel.id] = factory.decoder_for(channel.message_encoding, schema)
+                decoded = MessageToDict(
+                    decoders[channel.id](message.data),
+                    preserving_proto_field_name=True,
+                    always_print_fields_with_no_presence=True,
+                )
+            else:
+                assert channel.message_encoding == "json", channel.topic
+                decoded = json.loads(message.data)
+            messages.append((channel.topic, message, schema, decoded))
     return {"summary": summary, "metadata": metadata, "messages": messages}
 
 
@@ -413,9 +443,13 @@ def test_official_reader_channels_and_schemas(official: Dict[str, Any]) -> None:
         assert schema.name == name
     for ch in topics.values():
         schema = summary.schemas[ch.schema_id]
-        assert schema.encoding == "jsonschema" and ch.message_encoding == "json", ch.topic
-        body = json.loads(schema.data)
-        assert body["type"] == "object" and body["properties"], ch.topic
+        if ch.topic in PROTOBUF_TOPICS:
+            assert schema.encoding == "protobuf" and ch.message_encoding == "protobuf", ch.topic
+            assert _proto_message(schema).field, ch.topic
+        else:
+            assert schema.encoding == "jsonschema" and ch.message_encoding == "json", ch.topic
+            body = json.loads(schema.data)
+            assert body["type"] == "object" and body["properties"], ch.topic
 
 
 def test_official_reader_counts(
@@ -442,13 +476,15 @@ def test_official_reader_counts(
 
 
 def test_official_reader_values(official: Dict[str, Any], result: tiltsim.RunResult) -> None:
+    from google.protobuf.descriptor_pb2 import FieldDescriptorProto
+
     states = [(m, s, d) for topic, m, s, d in official["messages"] if topic == "/state"]
     assert len(states) == len(result)
-    schema = json.loads(states[0][1].data)
-    required = set(schema.get("required", schema["properties"]))
+    fields = _proto_message(states[0][1]).field
+    declared = {f.name for f in fields}
     for i, (message, _schema, d) in enumerate(states):
-        # Every message holds the fields its schema declares, with their JSON types.
-        assert required <= set(d) <= set(schema["properties"]), i
+        # Every message holds the fields its schema declares.
+        assert set(d) == declared, i
         assert message.sequence == i
         assert message.log_time == message.publish_time == round(result.time[i] * 1e9)
         assert d["time_s"] == pytest.approx(result.time[i], abs=1e-12)
@@ -463,19 +499,20 @@ def test_official_reader_values(official: Dict[str, Any], result: tiltsim.RunRes
             assert math.degrees(d["tilt_rad"][j - 1]) == pytest.approx(
                 result[f"tilt_deg_{j}"][i], abs=1e-9
             )
-    for key, prop in schema["properties"].items():
-        value = states[0][2][key]
-        kind = prop.get("type")
-        if kind == "number":
-            assert isinstance(value, (int, float)), key
-        elif kind == "array":
-            assert isinstance(value, list), key
+    # Every field is a double or a list of doubles, as its descriptor declares.
+    for f in fields:
+        value = states[0][2][f.name]
+        assert f.type == FieldDescriptorProto.TYPE_DOUBLE, f.name
+        if f.label == FieldDescriptorProto.LABEL_REPEATED:
+            assert isinstance(value, list) and all(isinstance(x, float) for x in value), f.name
+        else:
+            assert isinstance(value, float), f.name
 
 
 def test_official_reader_metadata(official: Dict[str, Any], result: tiltsim.RunResult) -> None:
     meta = official["metadata"]
     assert {"tiltsim", "scenario", "aircraft", "run"} <= set(meta)
-    assert meta["tiltsim"]["log_format"] == "1"
+    assert meta["tiltsim"]["log_format"] == "2"
     assert meta["tiltsim"]["version"] == tiltsim.__version__
     assert meta["scenario"]["text"] == result.scenario_text
     assert meta["scenario"]["path"] == result.scenario_path

@@ -75,6 +75,8 @@ pub mod pil;
 #[cfg(feature = "full")]
 pub mod plot;
 #[cfg(feature = "full")]
+pub mod protobuf_wire;
+#[cfg(feature = "full")]
 pub mod read_mcap;
 pub mod reference;
 #[cfg(feature = "full")]

@@ -1,7 +1,18 @@
-//! Run logs in MCAP: one file per run, JSON messages on channels declared up front, each
-//! with a self-describing JSON Schema (`jsonschema` schema encoding, `json` messages), so
-//! that Foxglove, the `mcap` command line tool and any MCAP reader can open them without
-//! tiltsim.
+//! Run logs in MCAP: one file per run, messages on channels declared up front, each with a
+//! self-describing schema, so that Foxglove, the `mcap` command line tool and any MCAP
+//! reader can open them without tiltsim:
+//! - the numeric channels written at the logging rate (`/state`, `/forces`, `/actuators`,
+//!   `/sensors`, `/pilot`) are **protobuf** (`protobuf` schema and message encoding): the
+//!   schema is a `FileDescriptorSet` of one file `tiltsim.proto` (package `tiltsim`,
+//!   [`proto_schema`], field tables such as [`STATE_TYPE`], wire format in
+//!   [`crate::protobuf_wire`]). Numbers are IEEE doubles as computed, NaN and ±inf
+//!   included; every field is written, zeros too.
+//! - the others (`/controller`, `/events`, `/tf`, `/pose`, channels declared with
+//!   [`LogOptions::channel`]) are **JSON** with a JSON Schema (`jsonschema`, `json`).
+//!
+//! Binary doubles make the messages about half the size of their JSON text and cost
+//! almost nothing to format; [`crate::read_mcap`] decodes both encodings into the same
+//! columns.
 //!
 //! # Layout of a log
 //! - **Header** (`library` = `tiltsim <version>`), then every schema and channel (in a
@@ -19,10 +30,11 @@
 //!   `/controller` `tiltsim.Controller`, `/pilot` `tiltsim.Pilot`, `/events`
 //!   `tiltsim.Event`, `/tf` `foxglove.FrameTransform`, `/pose` `foxglove.PoseInFrame`,
 //!   plus any declared with [`LogOptions::channel`]. Every tiltsim message carries
-//!   `time_s`, the simulation time \[s\]. The schemas list every field with its unit.
+//!   `time_s`, the simulation time \[s\] (field 1 of the protobuf messages). Field names
+//!   carry their units; the JSON Schemas also describe each field.
 //! - **Messages**: log time = publish time = simulation time in integer nanoseconds
 //!   (rounded); sequence numbers count per channel from 0. Non-finite numbers are written
-//!   as JSON `null` (JSON has no NaN).
+//!   as they are in protobuf and as `null` in JSON (JSON has no NaN).
 //! - **Chunks**, zstd-compressed. A chunk is closed (and the file flushed to the operating
 //!   system) before a message whose time is at least [`LogOptions::chunk_period_s`]
 //!   (default 0.5 s of simulated time) past the chunk's first message, or once the chunk
@@ -53,6 +65,7 @@
 //! `q_F = (0, 1, 0, 0)`, which is `(w,x,y,z) = ((w+z), (x+y), (x-y), (w-z)) / √2` of
 //! `q_nb = (w,x,y,z)`. Foxglove writes quaternions as `{x, y, z, w}`.
 use crate::error::{Error, Result};
+use crate::protobuf_wire::{file_descriptor_set, Encoder, Field, Kind, MessageType};
 use mcap::records::{MessageHeader, Metadata};
 use mcap::{McapError, WriteOptions, Writer};
 use serde::ser::{SerializeMap, Serializer};
@@ -64,13 +77,19 @@ use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
 /// Version of the log layout (channels, schemas, metadata names) written in the `tiltsim`
-/// metadata record. Raised when a field is renamed or removed.
-pub const LOG_FORMAT: &str = "1";
+/// metadata record. Raised when a field is renamed or removed or an encoding changes
+/// (2: the numeric channels in protobuf; 1 had every channel in JSON).
+pub const LOG_FORMAT: &str = "2";
 
-/// Schema encoding of every channel.
+/// Schema encoding of the JSON channels.
 pub const SCHEMA_ENCODING: &str = "jsonschema";
-/// Message encoding of every channel.
+/// Message encoding of the JSON channels.
 pub const MESSAGE_ENCODING: &str = "json";
+/// Schema encoding of the protobuf channels (`/state`, `/forces`, `/actuators`,
+/// `/sensors`): a serialized `FileDescriptorSet`.
+pub const PROTO_SCHEMA_ENCODING: &str = "protobuf";
+/// Message encoding of the protobuf channels.
+pub const PROTO_MESSAGE_ENCODING: &str = "protobuf";
 
 /// Topics of the standard channels.
 pub mod topic {
@@ -428,6 +447,8 @@ struct Slot {
     id: u16,
     sequence: u32,
     count: u64,
+    /// JSON messages (else protobuf).
+    json: bool,
 }
 
 #[derive(Default)]
@@ -507,39 +528,66 @@ impl RunLog {
             .create(BufWriter::new(file))
             .map_err(me)?;
 
-        let mut declared: Vec<(String, String, Value)> = STANDARD
-            .iter()
-            .map(|(t, name, schema)| (t.to_string(), name.to_string(), schema()))
-            .collect();
+        let json_schema = |topic: &str, schema: &Value| {
+            serde_json::to_vec_pretty(schema)
+                .map_err(|e| Error::log(path, format!("schema of {topic}: {e}")))
+        };
+        // Topic, schema name, schema encoding and data, whether messages are JSON.
+        let mut declared: Vec<(String, String, &str, Vec<u8>, bool)> = Vec::new();
+        for (topic, name, encoding) in STANDARD {
+            declared.push(match encoding {
+                Encoding::Proto(t) => (
+                    topic.into(),
+                    format!("{}.{}", crate::protobuf_wire::PACKAGE, t.name),
+                    PROTO_SCHEMA_ENCODING,
+                    proto_schema(),
+                    false,
+                ),
+                Encoding::Json(schema) => (
+                    topic.into(),
+                    name.into(),
+                    SCHEMA_ENCODING,
+                    json_schema(topic, &schema())?,
+                    true,
+                ),
+            });
+        }
+        let mut json_channels: Vec<(&str, &str, Value)> = Vec::new();
         if opts.frames {
-            declared.push((
-                topic::TF.into(),
-                "foxglove.FrameTransform".into(),
+            json_channels.push((
+                topic::TF,
+                "foxglove.FrameTransform",
                 frame_transform_schema(),
             ));
-            declared.push((
-                topic::POSE.into(),
-                "foxglove.PoseInFrame".into(),
-                pose_in_frame_schema(),
-            ));
+            json_channels.push((topic::POSE, "foxglove.PoseInFrame", pose_in_frame_schema()));
         }
-        declared.extend(opts.extra_channels.iter().cloned());
+        for (topic, name, schema) in &opts.extra_channels {
+            json_channels.push((topic, name, schema.clone()));
+        }
+        for (topic, name, schema) in json_channels {
+            let data = json_schema(topic, &schema)?;
+            declared.push((topic.into(), name.into(), SCHEMA_ENCODING, data, true));
+        }
 
         let mut slots = Vec::with_capacity(declared.len());
-        for (topic, name, schema) in &declared {
-            let data = serde_json::to_vec_pretty(schema)
-                .map_err(|e| Error::log(path, format!("schema of {topic}: {e}")))?;
+        for (topic, name, schema_encoding, data, json) in declared {
             let schema_id = writer
-                .add_schema(name, SCHEMA_ENCODING, &data)
+                .add_schema(&name, schema_encoding, &data)
                 .map_err(me)?;
+            let message_encoding = if json {
+                MESSAGE_ENCODING
+            } else {
+                PROTO_MESSAGE_ENCODING
+            };
             let id = writer
-                .add_channel(schema_id, topic, MESSAGE_ENCODING, &BTreeMap::new())
+                .add_channel(schema_id, &topic, message_encoding, &BTreeMap::new())
                 .map_err(me)?;
             slots.push(Slot {
-                topic: topic.clone(),
+                topic,
                 id,
                 sequence: 0,
                 count: 0,
+                json,
             });
         }
 
@@ -614,7 +662,7 @@ impl RunLog {
 
     /// Logs the state on `/state` and, unless turned off, the derived `/tf` and `/pose`.
     pub fn log_state(&mut self, t_s: f64, state: &StateRecord) -> Result<()> {
-        self.log_record(STATE, t_s, state)?;
+        self.log_proto(STATE, t_s, state)?;
         if self.frames {
             let t_ns = self.time_ns(t_s)?;
             let stamp = Stamp {
@@ -656,22 +704,22 @@ impl RunLog {
 
     /// Logs loads by component on `/forces`.
     pub fn log_forces(&mut self, t_s: f64, forces: &ForcesRecord) -> Result<()> {
-        self.log_record(FORCES, t_s, forces)
+        self.log_proto(FORCES, t_s, forces)
     }
 
     /// Logs actuator commands and positions on `/actuators`.
     pub fn log_actuators(&mut self, t_s: f64, actuators: &ActuatorsRecord) -> Result<()> {
-        self.log_record(ACTUATORS, t_s, actuators)
+        self.log_proto(ACTUATORS, t_s, actuators)
     }
 
     /// Logs sensor outputs on `/sensors`.
     pub fn log_sensors(&mut self, t_s: f64, sensors: &SensorsRecord) -> Result<()> {
-        self.log_record(SENSORS, t_s, sensors)
+        self.log_proto(SENSORS, t_s, sensors)
     }
 
     /// Logs pilot inputs on `/pilot`.
     pub fn log_pilot(&mut self, t_s: f64, pilot: &PilotRecord) -> Result<()> {
-        self.log_record(PILOT, t_s, pilot)
+        self.log_proto(PILOT, t_s, pilot)
     }
 
     /// Logs controller internals on `/controller`: the active mode or phase and named
@@ -711,6 +759,12 @@ impl RunLog {
             .iter()
             .position(|s| s.topic == topic)
             .ok_or_else(|| Error::log(&self.path, format!("channel {topic} is not declared")))?;
+        if !self.slots[slot].json {
+            return Err(Error::log(
+                &self.path,
+                format!("channel {topic} holds protobuf messages: log it with its log_* method"),
+            ));
+        }
         let t_ns = self.time_ns(t_s)?;
         self.write_serialized(slot, t_ns, value)
     }
@@ -802,6 +856,18 @@ impl RunLog {
     fn log_record<T: Serialize + ?Sized>(&mut self, slot: usize, t_s: f64, rec: &T) -> Result<()> {
         let t_ns = self.time_ns(t_s)?;
         self.write_serialized(slot, t_ns, &Stamped { time_s: t_s, rec })
+    }
+
+    fn log_proto(&mut self, slot: usize, t_s: f64, rec: &impl ProtoRecord) -> Result<()> {
+        let t_ns = self.time_ns(t_s)?;
+        let mut buf = std::mem::take(&mut self.buf);
+        buf.clear();
+        let mut e = Encoder::new(&mut buf);
+        e.double(1, t_s);
+        rec.encode(&mut e);
+        let result = self.write_raw(slot, t_ns, &buf);
+        self.buf = buf;
+        result
     }
 
     fn write_serialized<T: Serialize + ?Sized>(
@@ -958,17 +1024,40 @@ struct PoseInFrameMsg<'a> {
 // Schemas
 // ---------------------------------------------------------------------------------------
 
-type SchemaFn = fn() -> Value;
+/// How a standard channel is encoded.
+#[derive(Clone, Copy)]
+enum Encoding {
+    /// Protobuf messages of this type (schema: [`proto_schema`]).
+    Proto(&'static MessageType),
+    /// JSON messages with this JSON Schema.
+    Json(fn() -> Value),
+}
 
-/// The standard tiltsim channels: topic, schema name, schema (in slot order).
-const STANDARD: [(&str, &str, SchemaFn); 7] = [
-    (topic::STATE, "tiltsim.State", state_schema),
-    (topic::FORCES, "tiltsim.Forces", forces_schema),
-    (topic::ACTUATORS, "tiltsim.Actuators", actuators_schema),
-    (topic::SENSORS, "tiltsim.Sensors", sensors_schema),
-    (topic::CONTROLLER, "tiltsim.Controller", controller_schema),
-    (topic::PILOT, "tiltsim.Pilot", pilot_schema),
-    (topic::EVENTS, "tiltsim.Event", event_schema),
+/// The standard tiltsim channels: topic, schema name, encoding (in slot order).
+const STANDARD: [(&str, &str, Encoding); 7] = [
+    (topic::STATE, "tiltsim.State", Encoding::Proto(&STATE_TYPE)),
+    (
+        topic::FORCES,
+        "tiltsim.Forces",
+        Encoding::Proto(&FORCES_TYPE),
+    ),
+    (
+        topic::ACTUATORS,
+        "tiltsim.Actuators",
+        Encoding::Proto(&ACTUATORS_TYPE),
+    ),
+    (
+        topic::SENSORS,
+        "tiltsim.Sensors",
+        Encoding::Proto(&SENSORS_TYPE),
+    ),
+    (
+        topic::CONTROLLER,
+        "tiltsim.Controller",
+        Encoding::Json(controller_schema),
+    ),
+    (topic::PILOT, "tiltsim.Pilot", Encoding::Proto(&PILOT_TYPE)),
+    (topic::EVENTS, "tiltsim.Event", Encoding::Json(event_schema)),
 ];
 
 // The slot constants follow STANDARD's order, then /tf and /pose.
@@ -977,15 +1066,6 @@ const _: () = assert!(CONTROLLER == 4 && PILOT == 5 && EVENTS == 6 && TF == 7 &&
 
 fn num(desc: &str) -> Value {
     json!({"type": "number", "description": desc})
-}
-
-fn fixed(n: usize, desc: &str) -> Value {
-    json!({"type": "array", "items": {"type": "number"}, "minItems": n, "maxItems": n,
-           "description": desc})
-}
-
-fn list(desc: &str) -> Value {
-    json!({"type": "array", "items": {"type": "number"}, "description": desc})
 }
 
 fn text(desc: &str) -> Value {
@@ -1020,129 +1100,193 @@ fn time_prop() -> (&'static str, Value) {
 
 const NULLS: &str = "SI units, unit in each field name; non-finite numbers are null.";
 
-fn state_schema() -> Value {
-    object(
-        "tiltsim.State",
-        &format!("tiltsim aircraft state; Earth NED, body FRD. {NULLS}"),
-        &[
-            time_prop(),
-            (
-                "pos_ned_m",
-                fixed(3, "position of the reference point, NED [m]"),
-            ),
-            (
-                "v_ned_mps",
-                fixed(3, "velocity relative to the Earth, NED [m/s]"),
-            ),
-            (
-                "v_b_mps",
-                fixed(3, "velocity relative to the Earth, body axes [m/s]"),
-            ),
-            (
-                "q_nb",
-                fixed(4, "attitude quaternion w,x,y,z (Hamilton): body → NED"),
-            ),
-            ("roll_rad", num("roll φ, 3-2-1 Euler [rad]")),
-            ("pitch_rad", num("pitch θ, 3-2-1 Euler [rad]")),
-            ("yaw_rad", num("yaw ψ, 3-2-1 Euler [rad]")),
-            (
-                "omega_b_radps",
-                fixed(
-                    3,
-                    "body rates relative to inertial space, body axes [rad/s]",
-                ),
-            ),
-            (
-                "rotor_speed_revps",
-                list("rotor speeds, one per rotor [rev/s]"),
-            ),
-            (
-                "tilt_rad",
-                list("tilt angles, one per rotor; 0 = thrust along +x, π/2 = along -z [rad]"),
-            ),
-            ("surface_rad", list("control-surface positions [rad]")),
-        ],
-    )
+// ---------------------------------------------------------------------------------------
+// Protobuf messages of the numeric channels
+// ---------------------------------------------------------------------------------------
+//
+// Field numbers are the wire format: a field is never renumbered or its number reused
+// (LOG_FORMAT is raised when one is removed). `time_s` is field 1 of every message.
+
+const fn field(name: &'static str, number: u32, kind: Kind) -> Field {
+    Field { name, number, kind }
 }
 
-fn wrench(desc: &str) -> Value {
-    object(
-        "tiltsim.Wrench",
-        desc,
-        &[
-            ("force_b_n", fixed(3, "force, body axes [N]")),
-            (
-                "moment_b_nm",
-                fixed(3, "moment about the reference point, body axes [N·m]"),
-            ),
-        ],
-    )
+/// `tiltsim.State` (`/state`, [`StateRecord`]).
+pub static STATE_TYPE: MessageType = MessageType {
+    name: "State",
+    fields: &[
+        field("time_s", 1, Kind::Double),
+        field("pos_ned_m", 2, Kind::Doubles),
+        field("v_ned_mps", 3, Kind::Doubles),
+        field("v_b_mps", 4, Kind::Doubles),
+        field("q_nb", 5, Kind::Doubles),
+        field("roll_rad", 6, Kind::Double),
+        field("pitch_rad", 7, Kind::Double),
+        field("yaw_rad", 8, Kind::Double),
+        field("omega_b_radps", 9, Kind::Doubles),
+        field("rotor_speed_revps", 10, Kind::Doubles),
+        field("tilt_rad", 11, Kind::Doubles),
+        field("surface_rad", 12, Kind::Doubles),
+    ],
+};
+
+/// `tiltsim.Wrench` ([`Wrench`]), the element of `tiltsim.Forces`.
+pub static WRENCH_TYPE: MessageType = MessageType {
+    name: "Wrench",
+    fields: &[
+        field("force_b_n", 1, Kind::Doubles),
+        field("moment_b_nm", 2, Kind::Doubles),
+    ],
+};
+
+/// `tiltsim.Forces` (`/forces`, [`ForcesRecord`]).
+pub static FORCES_TYPE: MessageType = MessageType {
+    name: "Forces",
+    fields: &[
+        field("time_s", 1, Kind::Double),
+        field("aero", 2, Kind::Message(&WRENCH_TYPE)),
+        field("rotors", 3, Kind::Messages(&WRENCH_TYPE)),
+        field("gear", 4, Kind::Message(&WRENCH_TYPE)),
+        field("gravity", 5, Kind::Message(&WRENCH_TYPE)),
+        field("internal", 6, Kind::Message(&WRENCH_TYPE)),
+        field("total", 7, Kind::Message(&WRENCH_TYPE)),
+    ],
+};
+
+/// `tiltsim.Actuators` (`/actuators`, [`ActuatorsRecord`]).
+pub static ACTUATORS_TYPE: MessageType = MessageType {
+    name: "Actuators",
+    fields: &[
+        field("time_s", 1, Kind::Double),
+        field("rotor_speed_cmd_revps", 2, Kind::Doubles),
+        field("rotor_speed_revps", 3, Kind::Doubles),
+        field("tilt_cmd_rad", 4, Kind::Doubles),
+        field("tilt_rad", 5, Kind::Doubles),
+        field("surface_cmd_rad", 6, Kind::Doubles),
+        field("surface_rad", 7, Kind::Doubles),
+    ],
+};
+
+/// `tiltsim.Sensors` (`/sensors`, [`SensorsRecord`]).
+pub static SENSORS_TYPE: MessageType = MessageType {
+    name: "Sensors",
+    fields: &[
+        field("time_s", 1, Kind::Double),
+        field("accel_b_mps2", 2, Kind::Doubles),
+        field("gyro_b_radps", 3, Kind::Doubles),
+        field("baro_alt_m", 4, Kind::Double),
+        field("airspeed_mps", 5, Kind::Double),
+        field("gnss_pos_ned_m", 6, Kind::Doubles),
+        field("gnss_vel_ned_mps", 7, Kind::Doubles),
+        field("extra", 8, Kind::NamedDoubles),
+    ],
+};
+
+/// `tiltsim.Pilot` (`/pilot`, [`PilotRecord`]).
+pub static PILOT_TYPE: MessageType = MessageType {
+    name: "Pilot",
+    fields: &[
+        field("time_s", 1, Kind::Double),
+        field("roll", 2, Kind::Double),
+        field("pitch", 3, Kind::Double),
+        field("yaw", 4, Kind::Double),
+        field("throttle", 5, Kind::Double),
+        field("tilt", 6, Kind::Double),
+        field("mode", 7, Kind::Text),
+        field("extra", 8, Kind::NamedDoubles),
+    ],
+};
+
+/// Every protobuf message type of the log, in the one file `tiltsim.proto` that each
+/// protobuf channel's schema holds.
+const PROTO_TYPES: [&MessageType; 6] = [
+    &STATE_TYPE,
+    &WRENCH_TYPE,
+    &FORCES_TYPE,
+    &ACTUATORS_TYPE,
+    &SENSORS_TYPE,
+    &PILOT_TYPE,
+];
+
+/// The schema data of the protobuf channels: a `FileDescriptorSet` of `tiltsim.proto`.
+pub fn proto_schema() -> Vec<u8> {
+    file_descriptor_set("tiltsim.proto", &PROTO_TYPES)
 }
 
-fn forces_schema() -> Value {
-    let rotors = json!({
-        "type": "array",
-        "items": wrench("one propeller's loads at the reference point"),
-        "description": "each propeller, moved to the reference point",
+/// A record written as protobuf: its message type and its fields after `time_s`.
+trait ProtoRecord {
+    fn encode(&self, e: &mut Encoder<'_>);
+}
+
+impl ProtoRecord for StateRecord {
+    fn encode(&self, e: &mut Encoder<'_>) {
+        e.doubles(2, &self.pos_ned_m);
+        e.doubles(3, &self.v_ned_mps);
+        e.doubles(4, &self.v_b_mps);
+        e.doubles(5, &self.q_nb);
+        e.double(6, self.roll_rad);
+        e.double(7, self.pitch_rad);
+        e.double(8, self.yaw_rad);
+        e.doubles(9, &self.omega_b_radps);
+        e.doubles(10, &self.rotor_speed_revps);
+        e.doubles(11, &self.tilt_rad);
+        e.doubles(12, &self.surface_rad);
+    }
+}
+
+fn encode_wrench(e: &mut Encoder<'_>, number: u32, w: &Wrench) {
+    e.message(number, |m| {
+        m.doubles(1, &w.force_b_n);
+        m.doubles(2, &w.moment_b_nm);
     });
-    object(
-        "tiltsim.Forces",
-        &format!("loads by component, body axes, moments about the reference point. {NULLS}"),
-        &[
-            time_prop(),
-            ("aero", wrench("airframe aerodynamics")),
-            ("rotors", rotors),
-            ("gear", wrench("landing gear")),
-            ("gravity", wrench("gravity (weight at the CG)")),
-            ("internal", wrench("internal-motion (multibody) loads")),
-            ("total", wrench("sum of all components")),
-        ],
-    )
 }
 
-fn actuators_schema() -> Value {
-    object(
-        "tiltsim.Actuators",
-        &format!("actuator commands and positions. {NULLS}"),
-        &[
-            time_prop(),
-            (
-                "rotor_speed_cmd_revps",
-                list("rotor speed commands [rev/s]"),
-            ),
-            ("rotor_speed_revps", list("rotor speeds [rev/s]")),
-            ("tilt_cmd_rad", list("tilt commands [rad]")),
-            ("tilt_rad", list("tilt angles [rad]")),
-            ("surface_cmd_rad", list("surface deflection commands [rad]")),
-            ("surface_rad", list("surface positions [rad]")),
-        ],
-    )
+impl ProtoRecord for ForcesRecord {
+    fn encode(&self, e: &mut Encoder<'_>) {
+        encode_wrench(e, 2, &self.aero);
+        for r in &self.rotors {
+            encode_wrench(e, 3, r);
+        }
+        encode_wrench(e, 4, &self.gear);
+        encode_wrench(e, 5, &self.gravity);
+        encode_wrench(e, 6, &self.internal);
+        encode_wrench(e, 7, &self.total);
+    }
 }
 
-fn sensors_schema() -> Value {
-    object(
-        "tiltsim.Sensors",
-        &format!("sensor outputs as the flight software sees them. {NULLS}"),
-        &[
-            time_prop(),
-            (
-                "accel_b_mps2",
-                fixed(3, "accelerometer specific force, body axes [m/s²]"),
-            ),
-            (
-                "gyro_b_radps",
-                fixed(3, "gyroscope rates, body axes [rad/s]"),
-            ),
-            ("baro_alt_m", num("barometric altitude [m]")),
-            ("airspeed_mps", num("indicated airspeed [m/s]")),
-            ("gnss_pos_ned_m", fixed(3, "GNSS position, NED [m]")),
-            ("gnss_vel_ned_mps", fixed(3, "GNSS velocity, NED [m/s]")),
-            (
-                "extra",
-                named_numbers("further sensors by name (unit in the name)"),
-            ),
-        ],
-    )
+impl ProtoRecord for ActuatorsRecord {
+    fn encode(&self, e: &mut Encoder<'_>) {
+        e.doubles(2, &self.rotor_speed_cmd_revps);
+        e.doubles(3, &self.rotor_speed_revps);
+        e.doubles(4, &self.tilt_cmd_rad);
+        e.doubles(5, &self.tilt_rad);
+        e.doubles(6, &self.surface_cmd_rad);
+        e.doubles(7, &self.surface_rad);
+    }
+}
+
+impl ProtoRecord for PilotRecord {
+    fn encode(&self, e: &mut Encoder<'_>) {
+        e.double(2, self.roll);
+        e.double(3, self.pitch);
+        e.double(4, self.yaw);
+        e.double(5, self.throttle);
+        e.double(6, self.tilt);
+        e.text(7, &self.mode);
+        e.named_doubles(8, self.extra.iter().map(|(k, v)| (k.as_str(), *v)));
+    }
+}
+
+impl ProtoRecord for SensorsRecord {
+    fn encode(&self, e: &mut Encoder<'_>) {
+        e.doubles(2, &self.accel_b_mps2);
+        e.doubles(3, &self.gyro_b_radps);
+        e.double(4, self.baro_alt_m);
+        e.double(5, self.airspeed_mps);
+        e.doubles(6, &self.gnss_pos_ned_m);
+        e.doubles(7, &self.gnss_vel_ned_mps);
+        e.named_doubles(8, self.extra.iter().map(|(k, v)| (k.as_str(), *v)));
+    }
 }
 
 fn controller_schema() -> Value {
@@ -1156,23 +1300,6 @@ fn controller_schema() -> Value {
                 "values",
                 named_numbers("internal signals by name (unit in the name)"),
             ),
-        ],
-    )
-}
-
-fn pilot_schema() -> Value {
-    object(
-        "tiltsim.Pilot",
-        &format!("pilot inputs, normalized. {NULLS}"),
-        &[
-            time_prop(),
-            ("roll", num("roll stick, -1 left .. 1 right")),
-            ("pitch", num("pitch stick, -1 push .. 1 pull")),
-            ("yaw", num("pedals, -1 left .. 1 right")),
-            ("throttle", num("throttle or collective, 0 .. 1")),
-            ("tilt", num("conversion lever, 0 cruise .. 1 hover")),
-            ("mode", text("selected flight mode")),
-            ("extra", named_numbers("further inputs by name")),
         ],
     )
 }
@@ -1266,12 +1393,16 @@ fn pose_in_frame_schema() -> Value {
     })
 }
 
-/// The JSON Schema of a standard channel, by topic (`None` for other topics).
+/// The JSON Schema of a standard JSON channel, by topic (`None` for other topics and for
+/// the protobuf channels, whose schema is [`proto_schema`]).
 pub fn standard_schema(topic: &str) -> Option<(&'static str, Value)> {
     STANDARD
         .iter()
         .find(|s| s.0 == topic)
-        .map(|s| (s.1, (s.2)()))
+        .and_then(|s| match s.2 {
+            Encoding::Json(schema) => Some((s.1, schema())),
+            Encoding::Proto(_) => None,
+        })
         .or_else(|| match topic {
             topic::TF => Some(("foxglove.FrameTransform", frame_transform_schema())),
             topic::POSE => Some(("foxglove.PoseInFrame", pose_in_frame_schema())),
@@ -1455,18 +1586,13 @@ mod tests {
         k
     }
 
-    /// Each typed record serializes to exactly the properties its schema lists.
+    /// Each JSON record serializes to exactly the properties its schema lists.
     #[test]
     fn records_match_their_schemas() {
         let check = |topic: &str, v: Value| {
             let (_, schema) = standard_schema(topic).unwrap();
             assert_eq!(keys(&schema["properties"]), keys(&v), "{topic}");
         };
-        check(topic::STATE, st(&StateRecord::default()));
-        check(topic::FORCES, st(&ForcesRecord::default()));
-        check(topic::ACTUATORS, st(&ActuatorsRecord::default()));
-        check(topic::SENSORS, st(&SensorsRecord::default()));
-        check(topic::PILOT, st(&PilotRecord::default()));
         check(
             topic::CONTROLLER,
             serde_json::to_value(Stamped {
@@ -1489,11 +1615,101 @@ mod tests {
             })
             .unwrap(),
         );
-        let (_, forces) = standard_schema(topic::FORCES).unwrap();
-        assert_eq!(
-            keys(&forces["properties"]["aero"]["properties"]),
-            keys(&serde_json::to_value(Wrench::default()).unwrap())
-        );
+        for t in [
+            topic::STATE,
+            topic::FORCES,
+            topic::ACTUATORS,
+            topic::SENSORS,
+            topic::PILOT,
+        ] {
+            assert!(standard_schema(t).is_none(), "{t} is a protobuf channel");
+        }
+    }
+
+    /// A protobuf record decoded with the log's own schema is the record's JSON (the
+    /// field tables, the encoders and the serde names agree), with distinct values in
+    /// every field so that a swapped field number shows.
+    #[test]
+    fn protobuf_records_decode_to_their_json() {
+        let schema = crate::protobuf_wire::Schema::parse(&proto_schema()).unwrap();
+        let mut k = 0.0;
+        let mut next = || {
+            k += 1.0;
+            k * 0.125 - 3.0
+        };
+        let mut v3 = || [next(), next(), next()];
+        let state = StateRecord {
+            pos_ned_m: v3(),
+            v_ned_mps: v3(),
+            v_b_mps: v3(),
+            q_nb: [0.5, -0.5, 0.25, 0.75],
+            roll_rad: 0.1,
+            pitch_rad: -0.2,
+            yaw_rad: 0.3,
+            omega_b_radps: v3(),
+            rotor_speed_revps: vec![50.0, 51.0, 52.0],
+            tilt_rad: vec![1.5, 1.4, 1.3],
+            surface_rad: vec![-0.01],
+        };
+        let wrench = |v3: &mut dyn FnMut() -> [f64; 3]| Wrench {
+            force_b_n: v3(),
+            moment_b_nm: v3(),
+        };
+        let forces = ForcesRecord {
+            aero: wrench(&mut v3),
+            rotors: vec![wrench(&mut v3), wrench(&mut v3)],
+            gear: wrench(&mut v3),
+            gravity: wrench(&mut v3),
+            internal: wrench(&mut v3),
+            total: wrench(&mut v3),
+        };
+        let actuators = ActuatorsRecord {
+            rotor_speed_cmd_revps: vec![1.0, 2.0],
+            rotor_speed_revps: vec![3.0, 4.0],
+            tilt_cmd_rad: vec![5.0],
+            tilt_rad: vec![6.0],
+            surface_cmd_rad: vec![7.0, 8.0, 9.0],
+            surface_rad: vec![],
+        };
+        let sensors = SensorsRecord {
+            accel_b_mps2: v3(),
+            gyro_b_radps: v3(),
+            baro_alt_m: 120.5,
+            airspeed_mps: 33.25,
+            gnss_pos_ned_m: v3(),
+            gnss_vel_ned_mps: v3(),
+            extra: BTreeMap::from([("alpha_rad".into(), 0.05), ("beta_rad".into(), -0.01)]),
+        };
+        let check = |name: &str, rec: &dyn ProtoRecord, json: Value| {
+            let mut buf = Vec::new();
+            let mut e = Encoder::new(&mut buf);
+            e.double(1, 12.5);
+            rec.encode(&mut e);
+            let mut expected = json;
+            expected["time_s"] = 12.5.into();
+            assert_eq!(schema.decode(name, &buf).unwrap(), expected, "{name}");
+        };
+        check("tiltsim.State", &state, st(&state));
+        check("tiltsim.Forces", &forces, st(&forces));
+        check("tiltsim.Actuators", &actuators, st(&actuators));
+        check("tiltsim.Sensors", &sensors, st(&sensors));
+        let pilot = PilotRecord {
+            roll: 0.1,
+            pitch: -0.2,
+            yaw: 0.3,
+            throttle: 0.6,
+            tilt: 0.9,
+            mode: "velocity".into(),
+            extra: BTreeMap::from([("gear_down".into(), 1.0)]),
+        };
+        check("tiltsim.Pilot", &pilot, st(&pilot));
+        // The channel names are the message types' full names.
+        for (topic, name, encoding) in STANDARD {
+            if let Encoding::Proto(t) = encoding {
+                assert_eq!(name, format!("tiltsim.{}", t.name), "{topic}");
+                assert!(schema.has(name));
+            }
+        }
     }
 
     fn st<T: Serialize>(rec: &T) -> Value {

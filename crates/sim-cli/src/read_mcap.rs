@@ -8,12 +8,16 @@
 //! [`ReadStatus`], not as an error: only a file that cannot be opened or is not MCAP at
 //! all is an error.
 //!
-//! JSON messages are flattened to field names: objects by `.` (`aero.force_b_n`), arrays
+//! Messages are decoded by their channel's message encoding: `json`, or `protobuf` with
+//! the channel's `FileDescriptorSet` schema ([`crate::protobuf_wire::Schema`]; absent
+//! fields at their protobuf defaults), into the same JSON tree. They are flattened to field
+//! names: objects by `.` (`aero.force_b_n`), arrays
 //! by index (`pos_ned_m[2]`, `rotors[1].force_b_n[0]`). Numbers are read as `f64`, booleans
 //! as 0/1, `null` as NaN; strings go to text columns. Every column of a channel has one
 //! entry per message: a field missing from a message (a variable-length array that was
 //! shorter) is NaN there (an empty string for text).
 use crate::error::{Error, Result};
+use crate::protobuf_wire::Schema;
 use crate::trajectory::Trajectory;
 use mcap::records::{op, Record};
 use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
@@ -29,9 +33,9 @@ pub struct ChannelData {
     pub topic: String,
     /// Its schema's name (empty without a schema).
     pub schema_name: String,
-    /// Its schema's encoding (`jsonschema` for tiltsim logs).
+    /// Its schema's encoding (`protobuf` or `jsonschema` for tiltsim logs).
     pub schema_encoding: String,
-    /// Its message encoding (`json` for tiltsim logs).
+    /// Its message encoding (`protobuf` or `json` for tiltsim logs).
     pub message_encoding: String,
     /// Log time of each message \[s\].
     pub time: Vec<f64>,
@@ -39,8 +43,8 @@ pub struct ChannelData {
     pub fields: BTreeMap<String, Vec<f64>>,
     /// Text fields by flattened name, one entry per message.
     pub text: BTreeMap<String, Vec<String>>,
-    /// Messages that were not JSON objects (or not JSON-encoded): counted in `time`, their
-    /// fields are missing.
+    /// Messages that could not be decoded (not a JSON object, not a message of the channel's
+    /// protobuf schema, another encoding): counted in `time`, their fields are missing.
     pub undecoded: u64,
 }
 
@@ -76,13 +80,15 @@ impl ChannelData {
         t
     }
 
-    fn push(&mut self, log_time_ns: u64, data: &[u8]) {
+    fn push(&mut self, log_time_ns: u64, data: &[u8], proto: Option<&Schema>) {
         let row = self.time.len();
         self.time.push(log_time_ns as f64 * 1e-9);
-        match (self.message_encoding == "json")
-            .then(|| serde_json::from_slice::<Value>(data).ok())
-            .flatten()
-        {
+        let value = match (self.message_encoding.as_str(), proto) {
+            ("json", _) => serde_json::from_slice::<Value>(data).ok(),
+            ("protobuf", Some(schema)) => schema.decode(&self.schema_name, data).ok(),
+            _ => None,
+        };
+        match value {
             Some(v @ Value::Object(_)) => {
                 flatten(&v, &mut String::new(), &mut |name, leaf| match leaf {
                     Leaf::Number(x) => {
@@ -210,9 +216,12 @@ pub fn read_log_bytes(bytes: &[u8], name: &Path) -> Result<LogData> {
 
 struct Reader {
     data: LogData,
-    schemas: BTreeMap<u16, (String, String)>,
+    /// Schema id → name, encoding, data.
+    schemas: BTreeMap<u16, (String, String, Vec<u8>)>,
     /// Channel id → topic.
     channels: BTreeMap<u16, String>,
+    /// Channel id → the parsed schema of a protobuf channel.
+    proto: BTreeMap<u16, Schema>,
     stats: Option<BTreeMap<u16, u64>>,
 }
 
@@ -220,20 +229,31 @@ impl Reader {
     /// Takes one record from the file (or from a chunk).
     fn take(&mut self, record: Record<'_>) -> std::result::Result<(), String> {
         match record {
-            Record::Schema { header, .. } => {
+            Record::Schema { header, data } => {
                 self.schemas
                     .entry(header.id)
-                    .or_insert((header.name, header.encoding));
+                    .or_insert_with(|| (header.name, header.encoding, data.into_owned()));
             }
             // A channel repeated (in the summary) is already known.
             Record::Channel(c) if !self.channels.contains_key(&c.id) => {
-                let (schema_name, schema_encoding) =
+                let (schema_name, schema_encoding, schema_data) =
                     match c.schema_id {
                         0 => Default::default(),
                         id => self.schemas.get(&id).cloned().ok_or_else(|| {
                             format!("channel {} uses unknown schema {id}", c.topic)
                         })?,
                     };
+                if c.message_encoding == "protobuf" && schema_encoding == "protobuf" {
+                    let schema = Schema::parse(&schema_data)
+                        .map_err(|e| format!("schema {schema_name} of {}: {e}", c.topic))?;
+                    if !schema.has(&schema_name) {
+                        return Err(format!(
+                            "schema {schema_name} of {} does not declare message {schema_name}",
+                            c.topic
+                        ));
+                    }
+                    self.proto.insert(c.id, schema);
+                }
                 self.data
                     .channels
                     .entry(c.topic.clone())
@@ -252,7 +272,7 @@ impl Reader {
                     .get(&header.channel_id)
                     .ok_or_else(|| format!("message on unknown channel {}", header.channel_id))?;
                 if let Some(ch) = self.data.channels.get_mut(topic) {
-                    ch.push(header.log_time, &data);
+                    ch.push(header.log_time, &data, self.proto.get(&header.channel_id));
                 }
                 self.data.status.messages += 1;
             }
@@ -272,6 +292,7 @@ fn read_from<R: Read>(mut source: R, len: u64, path: &Path) -> Result<LogData> {
         data: LogData::default(),
         schemas: BTreeMap::new(),
         channels: BTreeMap::new(),
+        proto: BTreeMap::new(),
         stats: None,
     };
     reader.data.status.bytes = len;

@@ -84,8 +84,9 @@ fn synthetic_log_reads_back_with_counts_and_values() {
     for (t, n) in &summary.messages {
         let ch = log.channel(t).unwrap();
         assert_eq!(ch.len() as u64, *n, "{t}");
-        assert_eq!(ch.schema_encoding, "jsonschema");
-        assert_eq!(ch.message_encoding, "json");
+        let (schema, message) = encodings(t);
+        assert_eq!(ch.schema_encoding, schema, "{t}");
+        assert_eq!(ch.message_encoding, message, "{t}");
         assert_eq!(ch.undecoded, 0);
     }
     assert_eq!(
@@ -183,7 +184,7 @@ fn synthetic_log_reads_back_with_counts_and_values() {
         log.metadata["tiltsim"]["version"],
         env!("CARGO_PKG_VERSION")
     );
-    assert_eq!(log.metadata["tiltsim"]["log_format"], "1");
+    assert_eq!(log.metadata["tiltsim"]["log_format"], "2");
     assert_eq!(log.metadata["scenario"]["path"], "synthetic.toml");
     assert!(log.metadata["aircraft"]["text"].contains("mass_kg = 25.0"));
     assert_eq!(log.metadata["run"]["generator"], "synthetic");
@@ -527,7 +528,7 @@ fn sigkill_leaves_a_log_readable_up_to_its_last_chunk() {
     for t in STEP_TOPICS {
         assert_eq!(log.channel(t).unwrap().len(), steps, "{t}");
     }
-    assert_eq!(log.metadata["tiltsim"]["log_format"], "1");
+    assert_eq!(log.metadata["tiltsim"]["log_format"], "2");
 }
 
 /// The interpreter for the official-reader checks: `TILTSIM_PYTHON` or `python3`.
@@ -544,9 +545,43 @@ fn python_has(module: &str) -> bool {
         .is_ok_and(|s| s.success())
 }
 
+/// Schema and message encodings of a standard channel (format 2: the numeric channels in
+/// protobuf, the others in JSON).
+fn encodings(topic: &str) -> (&'static str, &'static str) {
+    if [
+        topic::STATE,
+        topic::FORCES,
+        topic::ACTUATORS,
+        topic::SENSORS,
+        topic::PILOT,
+    ]
+    .contains(&topic)
+    {
+        ("protobuf", "protobuf")
+    } else {
+        ("jsonschema", "json")
+    }
+}
+
 const OFFICIAL_READER_CHECK: &str = r#"
 import json, sys
+from google.protobuf.json_format import MessageToDict
 from mcap.reader import make_reader
+from mcap_protobuf.decoder import DecoderFactory
+
+protobuf = DecoderFactory()
+decoders = {}
+
+def decode(schema, channel, data):
+    if channel.message_encoding == "json":
+        return json.loads(data)
+    if channel.id not in decoders:
+        decoders[channel.id] = protobuf.decoder_for(channel.message_encoding, schema)
+    return MessageToDict(
+        decoders[channel.id](data),
+        preserving_proto_field_name=True,
+        always_print_fields_with_no_presence=True,
+    )
 
 with open(sys.argv[1], "rb") as f:
     reader = make_reader(f)
@@ -555,14 +590,17 @@ with open(sys.argv[1], "rb") as f:
     out = {"channels": {}, "counts": {}, "decoded": {}}
     for cid, ch in summary.channels.items():
         sc = schemas[ch.schema_id]
-        json.loads(sc.data)  # every schema is JSON
+        if sc.encoding == "jsonschema":
+            json.loads(sc.data)
+        else:
+            assert protobuf.decoder_for(ch.message_encoding, sc) is not None, ch.topic
         out["channels"][ch.topic] = [sc.name, sc.encoding, ch.message_encoding]
         out["counts"][ch.topic] = summary.statistics.channel_message_counts.get(cid, 0)
     seen = {}
     for schema, channel, message in reader.iter_messages():
         seen[channel.topic] = seen.get(channel.topic, 0) + 1
         if channel.topic not in out["decoded"]:
-            out["decoded"][channel.topic] = [message.log_time, json.loads(message.data)]
+            out["decoded"][channel.topic] = [message.log_time, decode(schema, channel, message.data)]
     out["iterated"] = seen
     out["metadata"] = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
 print(json.dumps(out))
@@ -577,14 +615,15 @@ fn python_required() -> bool {
 
 #[test]
 fn official_python_reader_opens_the_log() {
-    if !python_has("mcap") {
+    if !python_has("mcap, mcap_protobuf") {
         assert!(
             !python_required(),
-            "`{} -c 'import mcap'` failed and TILTSIM_REQUIRE_MCAP=1",
+            "`{} -c 'import mcap, mcap_protobuf'` failed and TILTSIM_REQUIRE_MCAP=1",
             python()
         );
         println!(
-            "skipped: `{} -c 'import mcap'` failed (pip install mcap to run this check)",
+            "skipped: `{} -c 'import mcap, mcap_protobuf'` failed (pip install mcap \
+             mcap-protobuf-support to run this check)",
             python()
         );
         return;
@@ -614,8 +653,9 @@ fn official_python_reader_opens_the_log() {
     assert_eq!(got, names);
     for (t, n) in &summary.messages {
         let ch = &v["channels"][t];
-        assert_eq!(ch[1], "jsonschema", "{t}");
-        assert_eq!(ch[2], "json", "{t}");
+        let (schema, message) = encodings(t);
+        assert_eq!(ch[1], schema, "{t}");
+        assert_eq!(ch[2], message, "{t}");
         assert_eq!(v["counts"][t], *n, "{t}");
         assert_eq!(v["iterated"][t], *n, "{t}");
     }
