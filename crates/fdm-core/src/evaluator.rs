@@ -31,6 +31,7 @@ impl<'a> Evaluator<'a> {
             model,
             poses: PoseMemo {
                 last: [None; MAX_ROTORS],
+                spare: None,
             },
         }
     }
@@ -67,26 +68,27 @@ impl<'a> Evaluator<'a> {
 #[derive(Clone, Debug)]
 struct PoseMemo {
     last: [Option<([u64; 3], RotorPose)>; MAX_ROTORS],
+    /// A pose for a rotor index beyond `MAX_ROTORS` (never remembered).
+    spare: Option<RotorPose>,
 }
 
 impl PoseSource for PoseMemo {
     #[inline(always)]
-    fn pose(&mut self, i: usize, body: &RotorBody, motion: &RotorMotion) -> RotorPose {
+    fn pose(&mut self, i: usize, body: &RotorBody, motion: &RotorMotion) -> &RotorPose {
         let key = [
             motion.tilt_rad.to_bits(),
             motion.tilt_rate_radps.to_bits(),
             motion.tilt_accel_radps2.to_bits(),
         ];
         let Some(slot) = self.last.get_mut(i) else {
-            return body.pose(motion);
+            return self.spare.insert(body.pose(motion));
         };
+        if !matches!(slot, Some((k, _)) if *k == key) {
+            *slot = Some((key, body.pose(motion)));
+        }
         match slot {
-            Some((k, pose)) if *k == key => *pose,
-            _ => {
-                let pose = body.pose(motion);
-                *slot = Some((key, pose));
-                pose
-            }
+            Some((_, pose)) => pose,
+            None => self.spare.insert(body.pose(motion)),
         }
     }
 }

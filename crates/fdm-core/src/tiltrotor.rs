@@ -248,7 +248,14 @@ impl TiltRotor {
         faults: &Faults,
         wind_ned_mps: &Vector3<f64>,
     ) -> (StateVector, Outputs) {
-        self.evaluate::<WithOutputs>(env, x, cmd, faults, wind_ned_mps, &mut FreshPoses)
+        self.evaluate::<WithOutputs>(
+            env,
+            x,
+            cmd,
+            faults,
+            wind_ned_mps,
+            &mut FreshPoses::default(),
+        )
     }
 
     /// The state derivative alone (what an integrator needs): the same evaluation as
@@ -261,8 +268,15 @@ impl TiltRotor {
         faults: &Faults,
         wind_ned_mps: &Vector3<f64>,
     ) -> StateVector {
-        self.evaluate::<NoOutputs>(env, x, cmd, faults, wind_ned_mps, &mut FreshPoses)
-            .0
+        self.evaluate::<NoOutputs>(
+            env,
+            x,
+            cmd,
+            faults,
+            wind_ned_mps,
+            &mut FreshPoses::default(),
+        )
+        .0
     }
 
     /// The evaluation behind [`Self::derivative`] and [`Self::rate`] (and those of
@@ -298,7 +312,7 @@ impl TiltRotor {
         for (i, unit) in self.rotors.iter().enumerate().take(nr) {
             let (motion, n_dot) = self.rotor_motion(i, &s, cmd, faults);
             let ps = poses.pose(i, &unit.body, &motion);
-            coupler.add(&unit.body, &motion, &ps);
+            coupler.add(&unit.body, &motion, ps);
             let v_hub_b = fc.v_air_b_mps + w_air.cross(&ps.hub_b_m) + ps.hub_rate_b_mps;
             let v_hub_r = ps.c_br.transpose() * v_hub_b;
             let l = unit.propeller.loads_in_range(
@@ -405,19 +419,22 @@ impl TiltRotor {
 }
 
 /// Where [`TiltRotor::evaluate`] gets rotor `i`'s pose: `body.pose(motion)`, computed or
-/// remembered.
+/// remembered (lent, not copied).
 pub(crate) trait PoseSource {
     /// The pose of rotor `i` (assembly `body`) at `motion`.
-    fn pose(&mut self, i: usize, body: &RotorBody, motion: &RotorMotion) -> RotorPose;
+    fn pose(&mut self, i: usize, body: &RotorBody, motion: &RotorMotion) -> &RotorPose;
 }
 
 /// Every pose computed.
-struct FreshPoses;
+#[derive(Default)]
+struct FreshPoses {
+    last: Option<RotorPose>,
+}
 
 impl PoseSource for FreshPoses {
     #[inline(always)]
-    fn pose(&mut self, _i: usize, body: &RotorBody, motion: &RotorMotion) -> RotorPose {
-        body.pose(motion)
+    fn pose(&mut self, _i: usize, body: &RotorBody, motion: &RotorMotion) -> &RotorPose {
+        self.last.insert(body.pose(motion))
     }
 }
 
