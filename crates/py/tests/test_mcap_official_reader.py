@@ -12,8 +12,8 @@ message counts against the summary's statistics, the metadata records and a few 
 for the synthetic log (metadata ``run.generator == "synthetic"``) the values are checked
 against the formulas of ``sim_cli::log_mcap::synthetic_state``.
 
-Log format 2: ``/state``, ``/forces``, ``/actuators``, ``/sensors`` and ``/pilot`` are
-protobuf (decoded here with ``mcap-protobuf-support``, PyPI ``mcap-protobuf-support``),
+Log format 2: ``/state``, ``/forces``, ``/actuators``, ``/sensors``, ``/pilot`` and
+``/controller`` are protobuf (decoded here with ``mcap-protobuf-support``, PyPI ``mcap-protobuf-support``),
 the other channels JSON.
 """
 
@@ -45,7 +45,7 @@ SCHEMAS = {
     "/pose": "foxglove.PoseInFrame",
 }
 
-PROTOBUF = {"/state", "/forces", "/actuators", "/sensors", "/pilot"}
+PROTOBUF = {"/state", "/forces", "/actuators", "/sensors", "/pilot", "/controller"}
 
 Decoded = Tuple[str, int, Dict[str, Any]]
 

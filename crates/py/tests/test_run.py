@@ -386,7 +386,7 @@ def test_read_log_errors(tmp_path: Path) -> None:
 
 
 # Log format 2: these channels are protobuf, the others JSON.
-PROTOBUF_TOPICS = {"/state", "/forces", "/actuators", "/sensors", "/pilot"}
+PROTOBUF_TOPICS = {"/state", "/forces", "/actuators", "/sensors", "/pilot", "/controller"}
 
 
 def _proto_message(schema: Any) -> Any:

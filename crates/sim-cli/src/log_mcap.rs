@@ -1,13 +1,13 @@
 //! Run logs in MCAP: one file per run, messages on channels declared up front, each with a
 //! self-describing schema, so that Foxglove, the `mcap` command line tool and any MCAP
 //! reader can open them without tiltsim:
-//! - the numeric channels written at the logging rate (`/state`, `/forces`, `/actuators`,
-//!   `/sensors`, `/pilot`) are **protobuf** (`protobuf` schema and message encoding): the
+//! - the channels written at the logging rate (`/state`, `/forces`, `/actuators`,
+//!   `/sensors`, `/pilot`, `/controller`) are **protobuf** (`protobuf` schema and message encoding): the
 //!   schema is a `FileDescriptorSet` of one file `tiltsim.proto` (package `tiltsim`,
 //!   [`proto_schema`], field tables such as [`STATE_TYPE`], wire format in
 //!   [`crate::protobuf_wire`]). Numbers are IEEE doubles as computed, NaN and ±inf
 //!   included; every field is written, zeros too.
-//! - the others (`/controller`, `/events`, `/tf`, `/pose`, channels declared with
+//! - the others (`/events`, `/tf`, `/pose`, channels declared with
 //!   [`LogOptions::channel`]) are **JSON** with a JSON Schema (`jsonschema`, `json`).
 //!
 //! Binary doubles make the messages about half the size of their JSON text and cost
@@ -86,7 +86,7 @@ pub const SCHEMA_ENCODING: &str = "jsonschema";
 /// Message encoding of the JSON channels.
 pub const MESSAGE_ENCODING: &str = "json";
 /// Schema encoding of the protobuf channels (`/state`, `/forces`, `/actuators`,
-/// `/sensors`): a serialized `FileDescriptorSet`.
+/// `/sensors`, `/pilot`, `/controller`): a serialized `FileDescriptorSet`.
 pub const PROTO_SCHEMA_ENCODING: &str = "protobuf";
 /// Message encoding of the protobuf channels.
 pub const PROTO_MESSAGE_ENCODING: &str = "protobuf";
@@ -724,9 +724,9 @@ impl RunLog {
 
     /// Logs controller internals on `/controller`: the active mode or phase and named
     /// numbers (names should be unique; units in the names), written as
-    /// `{"time_s", "mode", "values": {name: number}}`.
+    /// `tiltsim.Controller` `{time_s, mode, values: map<string, double>}`.
     pub fn log_controller(&mut self, t_s: f64, mode: &str, values: &[(&str, f64)]) -> Result<()> {
-        self.log_record(
+        self.log_proto(
             CONTROLLER,
             t_s,
             &ControllerMsg {
@@ -1054,7 +1054,7 @@ const STANDARD: [(&str, &str, Encoding); 7] = [
     (
         topic::CONTROLLER,
         "tiltsim.Controller",
-        Encoding::Json(controller_schema),
+        Encoding::Proto(&CONTROLLER_TYPE),
     ),
     (topic::PILOT, "tiltsim.Pilot", Encoding::Proto(&PILOT_TYPE)),
     (topic::EVENTS, "tiltsim.Event", Encoding::Json(event_schema)),
@@ -1070,10 +1070,6 @@ fn num(desc: &str) -> Value {
 
 fn text(desc: &str) -> Value {
     json!({"type": "string", "description": desc})
-}
-
-fn named_numbers(desc: &str) -> Value {
-    json!({"type": "object", "additionalProperties": {"type": "number"}, "description": desc})
 }
 
 fn object(title: &str, desc: &str, props: &[(&str, Value)]) -> Value {
@@ -1098,10 +1094,8 @@ fn time_prop() -> (&'static str, Value) {
     )
 }
 
-const NULLS: &str = "SI units, unit in each field name; non-finite numbers are null.";
-
 // ---------------------------------------------------------------------------------------
-// Protobuf messages of the numeric channels
+// Protobuf messages of the channels written at the logging rate
 // ---------------------------------------------------------------------------------------
 //
 // Field numbers are the wire format: a field is never renumbered or its number reused
@@ -1197,15 +1191,26 @@ pub static PILOT_TYPE: MessageType = MessageType {
     ],
 };
 
+/// `tiltsim.Controller` (`/controller`, [`RunLog::log_controller`]).
+pub static CONTROLLER_TYPE: MessageType = MessageType {
+    name: "Controller",
+    fields: &[
+        field("time_s", 1, Kind::Double),
+        field("mode", 2, Kind::Text),
+        field("values", 3, Kind::NamedDoubles),
+    ],
+};
+
 /// Every protobuf message type of the log, in the one file `tiltsim.proto` that each
 /// protobuf channel's schema holds.
-const PROTO_TYPES: [&MessageType; 6] = [
+const PROTO_TYPES: [&MessageType; 7] = [
     &STATE_TYPE,
     &WRENCH_TYPE,
     &FORCES_TYPE,
     &ACTUATORS_TYPE,
     &SENSORS_TYPE,
     &PILOT_TYPE,
+    &CONTROLLER_TYPE,
 ];
 
 /// The schema data of the protobuf channels: a `FileDescriptorSet` of `tiltsim.proto`.
@@ -1265,6 +1270,13 @@ impl ProtoRecord for ActuatorsRecord {
     }
 }
 
+impl ProtoRecord for ControllerMsg<'_> {
+    fn encode(&self, e: &mut Encoder<'_>) {
+        e.text(2, self.mode);
+        e.named_doubles(3, self.values.0.iter().map(|(k, v)| (*k, *v)));
+    }
+}
+
 impl ProtoRecord for PilotRecord {
     fn encode(&self, e: &mut Encoder<'_>) {
         e.double(2, self.roll);
@@ -1287,21 +1299,6 @@ impl ProtoRecord for SensorsRecord {
         e.doubles(7, &self.gnss_vel_ned_mps);
         e.named_doubles(8, self.extra.iter().map(|(k, v)| (k.as_str(), *v)));
     }
-}
-
-fn controller_schema() -> Value {
-    object(
-        "tiltsim.Controller",
-        &format!("controller internals: mode and named numbers. {NULLS}"),
-        &[
-            time_prop(),
-            ("mode", text("active mode or flight phase")),
-            (
-                "values",
-                named_numbers("internal signals by name (unit in the name)"),
-            ),
-        ],
-    )
 }
 
 fn event_schema() -> Value {
@@ -1594,17 +1591,6 @@ mod tests {
             assert_eq!(keys(&schema["properties"]), keys(&v), "{topic}");
         };
         check(
-            topic::CONTROLLER,
-            serde_json::to_value(Stamped {
-                time_s: 0.0,
-                rec: &ControllerMsg {
-                    mode: "",
-                    values: NamedValues(&[]),
-                },
-            })
-            .unwrap(),
-        );
-        check(
             topic::EVENTS,
             serde_json::to_value(Stamped {
                 time_s: 0.0,
@@ -1621,6 +1607,7 @@ mod tests {
             topic::ACTUATORS,
             topic::SENSORS,
             topic::PILOT,
+            topic::CONTROLLER,
         ] {
             assert!(standard_schema(t).is_none(), "{t} is a protobuf channel");
         }
@@ -1703,6 +1690,12 @@ mod tests {
             extra: BTreeMap::from([("gear_down".into(), 1.0)]),
         };
         check("tiltsim.Pilot", &pilot, st(&pilot));
+        let values = [("p_ref_degps", 1.5), ("moment_req_x_nm", -250.0)];
+        let controller = ControllerMsg {
+            mode: "velocity",
+            values: NamedValues(&values),
+        };
+        check("tiltsim.Controller", &controller, st(&controller));
         // The channel names are the message types' full names.
         for (topic, name, encoding) in STANDARD {
             if let Encoding::Proto(t) = encoding {

@@ -545,8 +545,8 @@ fn python_has(module: &str) -> bool {
         .is_ok_and(|s| s.success())
 }
 
-/// Schema and message encodings of a standard channel (format 2: the numeric channels in
-/// protobuf, the others in JSON).
+/// Schema and message encodings of a standard channel (format 2: the channels written at
+/// the logging rate in protobuf, the others in JSON).
 fn encodings(topic: &str) -> (&'static str, &'static str) {
     if [
         topic::STATE,
@@ -554,6 +554,7 @@ fn encodings(topic: &str) -> (&'static str, &'static str) {
         topic::ACTUATORS,
         topic::SENSORS,
         topic::PILOT,
+        topic::CONTROLLER,
     ]
     .contains(&topic)
     {
