@@ -10,7 +10,9 @@
 //!
 //! Messages are decoded by their channel's message encoding: `json`, or `protobuf` with
 //! the channel's `FileDescriptorSet` schema ([`crate::protobuf_wire::Schema`]; absent
-//! fields at their protobuf defaults), into the same JSON tree. They are flattened to field
+//! fields at their protobuf defaults), into the same JSON tree. A channel whose protobuf
+//! schema cannot be parsed, or does not declare the schema's message, keeps its messages
+//! undecoded ([`ChannelData::undecoded`]). They are flattened to field
 //! names: objects by `.` (`aero.force_b_n`), arrays
 //! by index (`pos_ned_m[2]`, `rotors[1].force_b_n[0]`). Numbers are read as `f64`, booleans
 //! as 0/1, `null` as NaN; strings go to text columns. Every column of a channel has one
@@ -243,16 +245,14 @@ impl Reader {
                             format!("channel {} uses unknown schema {id}", c.topic)
                         })?,
                     };
+                // A schema this reader cannot use leaves the channel's messages undecoded
+                // (counted, no fields) rather than ending the read.
                 if c.message_encoding == "protobuf" && schema_encoding == "protobuf" {
-                    let schema = Schema::parse(&schema_data)
-                        .map_err(|e| format!("schema {schema_name} of {}: {e}", c.topic))?;
-                    if !schema.has(&schema_name) {
-                        return Err(format!(
-                            "schema {schema_name} of {} does not declare message {schema_name}",
-                            c.topic
-                        ));
+                    if let Ok(schema) = Schema::parse(&schema_data) {
+                        if schema.has(&schema_name) {
+                            self.proto.insert(c.id, schema);
+                        }
                     }
-                    self.proto.insert(c.id, schema);
                 }
                 self.data
                     .channels

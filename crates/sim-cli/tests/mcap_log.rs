@@ -311,6 +311,53 @@ fn not_an_mcap_file_is_an_error() {
     assert!(read_log(Path::new("/nonexistent/run.mcap")).is_err());
 }
 
+/// Protobuf channels of another writer: one with tiltsim's schema decodes (an empty
+/// message is every field at its default), one whose schema is not a FileDescriptorSet
+/// keeps its messages undecoded, and neither stops the read.
+#[test]
+fn protobuf_channels_with_unusable_schemas_stay_undecoded() {
+    let mut w = mcap::Writer::new(std::io::Cursor::new(Vec::new())).unwrap();
+    let good = w
+        .add_schema(
+            "tiltsim.State",
+            "protobuf",
+            &sim_cli::log_mcap::proto_schema(),
+        )
+        .unwrap();
+    let bad = w
+        .add_schema("x.Y", "protobuf", &[0xff, 0xff, 0x01])
+        .unwrap();
+    let c_good = w
+        .add_channel(good, "/good", "protobuf", &BTreeMap::new())
+        .unwrap();
+    let c_bad = w
+        .add_channel(bad, "/bad", "protobuf", &BTreeMap::new())
+        .unwrap();
+    for (i, c) in [c_good, c_bad, c_bad, c_good].into_iter().enumerate() {
+        let header = mcap::records::MessageHeader {
+            channel_id: c,
+            sequence: i as u32,
+            log_time: i as u64,
+            publish_time: i as u64,
+        };
+        w.write_to_known_channel(&header, &[]).unwrap();
+    }
+    w.finish().unwrap();
+    let bytes = w.into_inner().into_inner();
+    let log = read_log_bytes(&bytes, Path::new("other.mcap")).unwrap();
+    assert!(log.status.truncated.is_none() && log.status.summary_present);
+    let g = log.channel("/good").unwrap();
+    assert_eq!((g.len(), g.undecoded), (2, 0));
+    assert_eq!(g.field("time_s"), Some(&[0.0, 0.0][..]));
+    assert!(
+        g.field("pos_ned_m[0]").is_none(),
+        "an empty repeated field has no column"
+    );
+    let b = log.channel("/bad").unwrap();
+    assert_eq!((b.len(), b.undecoded), (2, 2));
+    assert!(b.fields.is_empty());
+}
+
 /// Cuts a finished log at many byte offsets, as a killed writer would leave it: every cut
 /// reads without error, holds exactly the messages of the chunks that end before the cut
 /// (a prefix of the full log, same values), and reports the missing summary.
