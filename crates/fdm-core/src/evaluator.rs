@@ -10,7 +10,7 @@
 //! parameters cannot change under the remembered poses; its derivatives and outputs are
 //! those of [`TiltRotor::rate`] and [`TiltRotor::derivative`] bit for bit.
 use crate::flight_condition::Environment;
-use crate::rotor_coupling::{RotorBody, RotorMotion, RotorPose};
+use crate::rotor_coupling::{MassSums, RotorBody, RotorMotion, RotorPose};
 use crate::tiltrotor::{
     Commands, Faults, NoOutputs, Outputs, PoseSource, StateVector, TiltRotor, WithOutputs,
     MAX_ROTORS,
@@ -32,6 +32,7 @@ impl<'a> Evaluator<'a> {
             poses: PoseMemo {
                 last: [None; MAX_ROTORS],
                 spare: None,
+                mass: None,
             },
         }
     }
@@ -70,25 +71,50 @@ struct PoseMemo {
     last: [Option<([u64; 3], RotorPose)>; MAX_ROTORS],
     /// A pose for a rotor index beyond `MAX_ROTORS` (never remembered).
     spare: Option<RotorPose>,
+    /// The mass sums of rotors 0..n at the remembered poses (forgotten when a pose is
+    /// computed again).
+    mass: Option<(usize, MassSums)>,
+}
+
+/// The bit patterns of `(δ, δ̇, δ̈)` that a pose depends on.
+fn pose_key(motion: &RotorMotion) -> [u64; 3] {
+    [
+        motion.tilt_rad.to_bits(),
+        motion.tilt_rate_radps.to_bits(),
+        motion.tilt_accel_radps2.to_bits(),
+    ]
 }
 
 impl PoseSource for PoseMemo {
     #[inline(always)]
     fn pose(&mut self, i: usize, body: &RotorBody, motion: &RotorMotion) -> &RotorPose {
-        let key = [
-            motion.tilt_rad.to_bits(),
-            motion.tilt_rate_radps.to_bits(),
-            motion.tilt_accel_radps2.to_bits(),
-        ];
+        let key = pose_key(motion);
         let Some(slot) = self.last.get_mut(i) else {
+            self.mass = None;
             return self.spare.insert(body.pose(motion));
         };
         if !matches!(slot, Some((k, _)) if *k == key) {
             *slot = Some((key, body.pose(motion)));
+            self.mass = None;
         }
         match slot {
             Some((_, pose)) => pose,
             None => self.spare.insert(body.pose(motion)),
         }
+    }
+
+    fn mass_sums(&mut self, motions: &[(RotorMotion, f64)]) -> Option<MassSums> {
+        let (n, mass) = self.mass?;
+        let same = n == motions.len()
+            && motions.iter().enumerate().all(
+                |(i, (m, _))| matches!(self.last.get(i), Some(Some((k, _))) if *k == pose_key(m)),
+            );
+        same.then_some(mass)
+    }
+
+    fn remember_mass_sums(&mut self, n: usize, mass: MassSums) {
+        // Valid only if every rotor's pose was remembered by this evaluation.
+        let all = n <= MAX_ROTORS && self.last.iter().take(n).all(Option::is_some);
+        self.mass = all.then_some((n, mass));
     }
 }

@@ -264,14 +264,44 @@ pub fn couple_each<'a>(
     c.finish()
 }
 
+/// The mass sums of [`Coupler`]: the total mass, its first moment `Σ m p` and the inertia
+/// about the body origin, airframe and rotors at their poses. They depend on the poses
+/// alone, so a caller whose poses did not change can keep them ([`Coupler::with_mass`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MassSums {
+    m: f64,
+    mc: Vector3<f64>,
+    i_o: Matrix3<f64>,
+}
+
+impl MassSums {
+    /// The airframe alone.
+    #[inline]
+    pub fn airframe(airframe: &MassProperties) -> Self {
+        Self {
+            m: airframe.mass_kg,
+            mc: airframe.cg_b_m * airframe.mass_kg,
+            i_o: airframe.inertia_ref_b(),
+        }
+    }
+
+    /// Adds one rotor assembly at its pose `ps`.
+    #[inline(always)]
+    pub fn add(&mut self, rb: &RotorBody, ps: &RotorPose) {
+        let mi = rb.mass_kg;
+        let p = ps.hub_b_m;
+        self.m += mi;
+        self.mc += p * mi;
+        self.i_o += ps.inertia_b_kgm2 + parallel_axis(&p, mi);
+    }
+}
+
 /// The sums behind [`couple`], built one rotor at a time (so a caller can add each rotor
 /// while it evaluates that rotor's other loads).
 #[derive(Clone, Copy, Debug)]
 pub struct Coupler {
     w: Vector3<f64>,
-    m: f64,
-    mc: Vector3<f64>,
-    i_o: Matrix3<f64>,
+    mass: MassSums,
     i_o_dot: Matrix3<f64>,
     f_int: Vector3<f64>,
     h: Vector3<f64>,
@@ -283,11 +313,16 @@ impl Coupler {
     /// Starts from the airframe alone, at body rate `omega_b_radps` (inertial).
     #[inline]
     pub fn new(airframe: &MassProperties, omega_b_radps: &Vector3<f64>) -> Self {
+        Self::with_mass(MassSums::airframe(airframe), omega_b_radps)
+    }
+
+    /// Starts from mass sums already complete (every rotor added to them): rotors are then
+    /// added with [`Self::add_motion`].
+    #[inline]
+    pub fn with_mass(mass: MassSums, omega_b_radps: &Vector3<f64>) -> Self {
         Self {
             w: *omega_b_radps,
-            m: airframe.mass_kg,
-            mc: airframe.cg_b_m * airframe.mass_kg,
-            i_o: airframe.inertia_ref_b(),
+            mass,
             i_o_dot: Matrix3::zeros(),
             f_int: Vector3::zeros(),
             h: Vector3::zeros(),
@@ -302,13 +337,24 @@ impl Coupler {
     /// terms `(J x_r) Ω` and `(J x_r) Ω̇`.
     #[inline(always)]
     pub fn add(&mut self, rb: &RotorBody, mo: &RotorMotion, ps: &RotorPose) {
+        self.mass.add(rb, ps);
+        self.add_motion(rb, mo, ps);
+    }
+
+    /// The mass sums so far.
+    #[inline]
+    pub fn mass(&self) -> MassSums {
+        self.mass
+    }
+
+    /// Adds one rotor's motion terms (spin and tilt momenta, internal loads) but not its
+    /// mass (for a coupler started [`Self::with_mass`]).
+    #[inline(always)]
+    pub fn add_motion(&mut self, rb: &RotorBody, mo: &RotorMotion, ps: &RotorPose) {
         let mi = rb.mass_kg;
         let p = ps.hub_b_m;
         let jx = ps.spin_inertia_b_kgm2;
 
-        self.m += mi;
-        self.mc += p * mi;
-        self.i_o += ps.inertia_b_kgm2 + parallel_axis(&p, mi);
         self.h += jx * mo.spin_radps;
         self.h_dot += jx * mo.spin_accel_radps2;
         // Terms of a tilting assembly (all zero while the tilt is still).
@@ -339,14 +385,14 @@ impl Coupler {
     /// The whole-vehicle mass properties and internal loads.
     #[inline]
     pub fn finish(self) -> CoupledBody {
-        let m = self.m;
+        let m = self.mass.m;
         let c = if m > 0.0 {
-            self.mc / m
+            self.mass.mc / m
         } else {
             Vector3::zeros()
         };
         // Back to inertia about the CG for MassProperties (it adds the parallel axes again).
-        let i_cg = self.i_o - parallel_axis(&c, m);
+        let i_cg = self.mass.i_o - parallel_axis(&c, m);
         let m_int = -(self.i_o_dot * self.w + self.h_dot + self.w.cross(&self.h));
         CoupledBody {
             mass: MassProperties {
@@ -354,7 +400,7 @@ impl Coupler {
                 cg_b_m: c,
                 inertia_cg_b_kgm2: i_cg,
             },
-            inertia_ref_b_kgm2: self.i_o,
+            inertia_ref_b_kgm2: self.mass.i_o,
             internal_loads: Loads {
                 force_b_n: self.f_int,
                 moment_b_nm: m_int,

@@ -27,7 +27,7 @@ use crate::landing_gear::{GearBodyState, GearInputs, GearOutput, LandingGear};
 use crate::motor::{Motor, MotorHealth};
 use crate::propeller::{density_in_range, speed_in_range, Propeller, RotorInflow, RotorLoads};
 use crate::rigid_body::{self, Loads, MassProperties, RigidBodyState};
-use crate::rotor_coupling::{Coupler, RotorBody, RotorMotion, RotorPose};
+use crate::rotor_coupling::{Coupler, MassSums, RotorBody, RotorMotion, RotorPose};
 use core::f64::consts::PI;
 use nalgebra::{SVector, Vector3};
 
@@ -300,19 +300,33 @@ impl TiltRotor {
         let aero =
             aerodynamics::loads(&self.aero, &air, &fc.omega_eb_b_radps, &s.surface_rad[..ns]);
 
-        // Each rotor: motion, pose, coupling sums, propeller loads.
+        // Each rotor's motion; the mass sums if `poses` remembers them for these motions.
+        let mut motions = [(RotorMotion::default(), 0.0); MAX_ROTORS];
+        for (i, m) in motions.iter_mut().enumerate().take(nr) {
+            *m = self.rotor_motion(i, &s, cmd, faults);
+        }
+        let motions = motions.get(..nr).unwrap_or(&motions);
+        let known_mass = poses.mass_sums(motions);
+
+        // Each rotor: pose, coupling sums, propeller loads.
         let mut dx = StateVector::zeros();
-        let mut coupler = Coupler::new(&self.airframe, &s.body.omega_b_radps);
+        let mut coupler = match known_mass {
+            Some(mass) => Coupler::with_mass(mass, &s.body.omega_b_radps),
+            None => Coupler::new(&self.airframe, &s.body.omega_b_radps),
+        };
         let mut rotor = [RotorLoads::default(); MAX_ROTORS];
         let mut rotor_b = [Loads::default(); MAX_ROTORS];
         let mut tilt_rate = [0.0; MAX_ROTORS];
         let mut props = Loads::default();
         let w_air = fc.omega_eb_b_radps;
         let rho = density_in_range(fc.air.density_kgpm3);
-        for (i, unit) in self.rotors.iter().enumerate().take(nr) {
-            let (motion, n_dot) = self.rotor_motion(i, &s, cmd, faults);
+        for (i, (unit, &(motion, n_dot))) in self.rotors.iter().zip(motions).enumerate() {
             let ps = poses.pose(i, &unit.body, &motion);
-            coupler.add(&unit.body, &motion, ps);
+            if known_mass.is_some() {
+                coupler.add_motion(&unit.body, &motion, ps);
+            } else {
+                coupler.add(&unit.body, &motion, ps);
+            }
             let v_hub_b = fc.v_air_b_mps + w_air.cross(&ps.hub_b_m) + ps.hub_rate_b_mps;
             let v_hub_r = ps.c_br.transpose() * v_hub_b;
             let l = unit.propeller.loads_in_range(
@@ -340,6 +354,9 @@ impl TiltRotor {
                 };
                 tilt_rate[i] = motion.tilt_rate_radps;
             }
+        }
+        if known_mass.is_none() {
+            poses.remember_mass_sums(motions.len(), coupler.mass());
         }
         let coupled = coupler.finish();
 
@@ -423,6 +440,19 @@ impl TiltRotor {
 pub(crate) trait PoseSource {
     /// The pose of rotor `i` (assembly `body`) at `motion`.
     fn pose(&mut self, i: usize, body: &RotorBody, motion: &RotorMotion) -> &RotorPose;
+
+    /// The mass sums of airframe and rotors 0..n at the poses of `motions` (rotor `i` at
+    /// `motions[i].0`), if remembered; `None`: the evaluation adds every rotor's mass.
+    fn mass_sums(&mut self, motions: &[(RotorMotion, f64)]) -> Option<MassSums> {
+        let _ = motions;
+        None
+    }
+
+    /// Remembers the mass sums of airframe and rotors 0..n at the poses handed out by
+    /// this evaluation.
+    fn remember_mass_sums(&mut self, n: usize, mass: MassSums) {
+        let _ = (n, mass);
+    }
 }
 
 /// Every pose computed.

@@ -1,6 +1,6 @@
-//! The evaluator that remembers rotor poses gives the model's derivatives and outputs bit
-//! for bit, over a flight whose tilts move (rate-limited and first-order), hold at their
-//! commands and stick.
+//! The evaluator that remembers rotor poses (and the mass sums while every pose holds)
+//! gives the model's derivatives and outputs bit for bit, over a flight whose tilts move
+//! (rate-limited and first-order), hold at their commands and stick.
 mod common;
 
 use common::{env, hover_state_and_commands, quad};
@@ -25,7 +25,7 @@ fn remembered_poses_give_the_models_derivatives_bit_for_bit() {
     let mut ev = Evaluator::new(&model);
     let h = 0.001;
     let mut x = s0.to_vector();
-    let (mut moved, mut held) = (0, 0);
+    let (mut moved, mut held, mut all_held) = (0, 0, 0);
     for k in 0..3000 {
         let t = k as f64 * h;
         // 0.5 s hover, then the front pair converts (rate-limited, then first-order),
@@ -55,12 +55,13 @@ fn remembered_poses_give_the_models_derivatives_bit_for_bit() {
             assert!(same_bits(&d0, &d1), "t = {t} s, derivative");
             assert_eq!(o0, o1, "t = {t} s, outputs");
         }
-        for i in 0..4 {
-            if k_prev[fdm_core::tiltrotor::TILT_OFFSET + i] != 0.0 {
-                moved += 1;
-            } else {
-                held += 1;
-            }
+        let still = (0..4)
+            .filter(|i| k_prev[fdm_core::tiltrotor::TILT_OFFSET + i] == 0.0)
+            .count();
+        held += still;
+        moved += 4 - still;
+        if still == 4 {
+            all_held += 1;
         }
         x += sum * (h / 6.0);
     }
@@ -71,6 +72,9 @@ fn remembered_poses_give_the_models_derivatives_bit_for_bit() {
         moved > 5000 && held > 4000,
         "moved {moved}, held {held} rotor steps"
     );
+    // Steps with every tilt still, where the remembered mass sums are used (the first
+    // 0.5 s).
+    assert!(all_held >= 400, "{all_held} steps with every tilt still");
     // The front tilts reached their command region.
     assert!((x[fdm_core::tiltrotor::TILT_OFFSET] - 0.3).abs() < 0.05);
 }
