@@ -93,6 +93,12 @@ impl<'a> Encoder<'a> {
         Self { buf }
     }
 
+    /// A varint field (`uint64`, `int32` ≥ 0, `bool`, an enum).
+    pub fn varint(&mut self, number: u32, v: u64) {
+        put_tag(self.buf, number, WIRE_VARINT);
+        put_varint(self.buf, v);
+    }
+
     /// A `double` field.
     pub fn double(&mut self, number: u32, v: f64) {
         put_tag(self.buf, number, WIRE_I64);
@@ -190,20 +196,13 @@ fn field_descriptor(
     type_name: &str,
 ) {
     e.text(1, name);
-    e.message_varint(3, u64::from(number));
-    e.message_varint(4, label);
-    e.message_varint(5, ty);
+    e.varint(3, u64::from(number));
+    e.varint(4, label);
+    e.varint(5, ty);
     if !type_name.is_empty() {
         e.text(6, type_name);
     }
     e.text(10, name); // json_name: the field name itself
-}
-
-impl Encoder<'_> {
-    fn message_varint(&mut self, number: u32, v: u64) {
-        put_tag(self.buf, number, WIRE_VARINT);
-        put_varint(self.buf, v);
-    }
 }
 
 fn message_descriptor(e: &mut Encoder<'_>, m: &MessageType) {
@@ -243,7 +242,7 @@ fn message_descriptor(e: &mut Encoder<'_>, m: &MessageType) {
                 n.message(2, |d| {
                     field_descriptor(d, "value", 2, LABEL_OPTIONAL, TYPE_DOUBLE, "")
                 });
-                n.message(7, |o| o.message_varint(7, 1)); // MessageOptions.map_entry = true
+                n.message(7, |o| o.varint(7, 1)); // MessageOptions.map_entry = true
             });
         }
     }
@@ -671,8 +670,7 @@ mod tests {
     fn varints_and_tags_follow_the_protobuf_examples() {
         // protobuf.dev's encoding guide: 150 in field 1 is 08 96 01.
         let mut b = Vec::new();
-        put_tag(&mut b, 1, WIRE_VARINT);
-        put_varint(&mut b, 150);
+        Encoder::new(&mut b).varint(1, 150);
         assert_eq!(b, [0x08, 0x96, 0x01]);
         // A double 1.0 in field 2: tag 0x11, then the IEEE bytes little-endian.
         let mut d = Vec::new();
