@@ -1,4 +1,4 @@
-//! Repeated evaluations of one model that remember each rotor's pose.
+//! Repeated evaluations of one model that remember each rotor's pose and the mass sums.
 //!
 //! A rotor's pose ([`RotorBody::pose`]: `C_br(δ) = R(a, δ) C_br0`, the hub position, the
 //! hub's velocity and acceleration from δ̇, δ̈, the inertia `C_br J^r C_rb`) is a pure
@@ -6,8 +6,11 @@
 //! model several times per step, and while a tilt holds still (at its command, stuck, or
 //! a rotor that does not tilt) every evaluation finds the same `(δ, δ̇, δ̈)`: the
 //! [`Evaluator`] keeps each rotor's last pose with the bit patterns of its `(δ, δ̇, δ̈)` and
-//! computes a pose again only when one of them changed. It borrows the model, so the
-//! parameters cannot change under the remembered poses; its derivatives and outputs are
+//! computes a pose again only when one of them changed. The vehicle's mass sums (mass,
+//! first moment, inertia about the origin: [`MassSums`]) are a pure function of the poses:
+//! it keeps the last ones until a pose is computed again, and an evaluation whose every
+//! rotor finds its remembered `(δ, δ̇, δ̈)` reuses them. It borrows the model, so the
+//! parameters cannot change under what it remembers; its derivatives and outputs are
 //! those of [`TiltRotor::rate`] and [`TiltRotor::derivative`] bit for bit.
 use crate::flight_condition::Environment;
 use crate::rotor_coupling::{MassSums, RotorBody, RotorMotion, RotorPose};
