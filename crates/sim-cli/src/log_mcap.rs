@@ -2,11 +2,11 @@
 //! self-describing schema, so that Foxglove, the `mcap` command line tool and any MCAP
 //! reader can open them without tiltsim:
 //! - the channels written at the logging rate (`/state`, `/forces`, `/actuators`,
-//!   `/sensors`, `/pilot`, `/controller`) are **protobuf** (`protobuf` schema and message encoding): the
-//!   schema is a `FileDescriptorSet` of one file `tiltsim.proto` (package `tiltsim`,
-//!   [`proto_schema`], field tables such as [`STATE_TYPE`], wire format in
-//!   [`crate::protobuf_wire`]). Numbers are IEEE doubles as computed, NaN and ±inf
-//!   included; every field is written, zeros too.
+//!   `/sensors`, `/pilot`, `/controller`) are **protobuf** (`protobuf` schema and message
+//!   encoding): the schema is a `FileDescriptorSet` of one file `tiltsim.proto`
+//!   (package `tiltsim`, [`proto_schema`], field tables such as [`STATE_TYPE`], wire
+//!   format in [`crate::protobuf_wire`]). Numbers are IEEE doubles as computed, NaN and
+//!   ±inf included; every field is written, zeros too.
 //! - the others (`/events`, `/tf`, `/pose`, channels declared with
 //!   [`LogOptions::channel`]) are **JSON** with a JSON Schema (`jsonschema`, `json`).
 //!
@@ -78,7 +78,7 @@ use std::path::{Path, PathBuf};
 
 /// Version of the log layout (channels, schemas, metadata names) written in the `tiltsim`
 /// metadata record. Raised when a field is renamed or removed or an encoding changes
-/// (2: the numeric channels in protobuf; 1 had every channel in JSON).
+/// (2: the channels written at the logging rate in protobuf; 1 had every channel in JSON).
 pub const LOG_FORMAT: &str = "2";
 
 /// Schema encoding of the JSON channels.
@@ -534,13 +534,14 @@ impl RunLog {
         };
         // Topic, schema name, schema encoding and data, whether messages are JSON.
         let mut declared: Vec<(String, String, &str, Vec<u8>, bool)> = Vec::new();
+        let proto = proto_schema();
         for (topic, name, encoding) in STANDARD {
             declared.push(match encoding {
-                Encoding::Proto(t) => (
+                Encoding::Proto => (
                     topic.into(),
-                    format!("{}.{}", crate::protobuf_wire::PACKAGE, t.name),
+                    name.into(),
                     PROTO_SCHEMA_ENCODING,
-                    proto_schema(),
+                    proto.clone(),
                     false,
                 ),
                 Encoding::Json(schema) => (
@@ -1027,36 +1028,20 @@ struct PoseInFrameMsg<'a> {
 /// How a standard channel is encoded.
 #[derive(Clone, Copy)]
 enum Encoding {
-    /// Protobuf messages of this type (schema: [`proto_schema`]).
-    Proto(&'static MessageType),
+    /// Protobuf messages of the type the schema name names (schema: [`proto_schema`]).
+    Proto,
     /// JSON messages with this JSON Schema.
     Json(fn() -> Value),
 }
 
 /// The standard tiltsim channels: topic, schema name, encoding (in slot order).
 const STANDARD: [(&str, &str, Encoding); 7] = [
-    (topic::STATE, "tiltsim.State", Encoding::Proto(&STATE_TYPE)),
-    (
-        topic::FORCES,
-        "tiltsim.Forces",
-        Encoding::Proto(&FORCES_TYPE),
-    ),
-    (
-        topic::ACTUATORS,
-        "tiltsim.Actuators",
-        Encoding::Proto(&ACTUATORS_TYPE),
-    ),
-    (
-        topic::SENSORS,
-        "tiltsim.Sensors",
-        Encoding::Proto(&SENSORS_TYPE),
-    ),
-    (
-        topic::CONTROLLER,
-        "tiltsim.Controller",
-        Encoding::Proto(&CONTROLLER_TYPE),
-    ),
-    (topic::PILOT, "tiltsim.Pilot", Encoding::Proto(&PILOT_TYPE)),
+    (topic::STATE, "tiltsim.State", Encoding::Proto),
+    (topic::FORCES, "tiltsim.Forces", Encoding::Proto),
+    (topic::ACTUATORS, "tiltsim.Actuators", Encoding::Proto),
+    (topic::SENSORS, "tiltsim.Sensors", Encoding::Proto),
+    (topic::CONTROLLER, "tiltsim.Controller", Encoding::Proto),
+    (topic::PILOT, "tiltsim.Pilot", Encoding::Proto),
     (topic::EVENTS, "tiltsim.Event", Encoding::Json(event_schema)),
 ];
 
@@ -1218,7 +1203,8 @@ pub fn proto_schema() -> Vec<u8> {
     file_descriptor_set("tiltsim.proto", &PROTO_TYPES)
 }
 
-/// A record written as protobuf: its message type and its fields after `time_s`.
+/// A record written as protobuf: its fields after `time_s` (field 1), numbered as in its
+/// message type's table.
 trait ProtoRecord {
     fn encode(&self, e: &mut Encoder<'_>);
 }
@@ -1398,7 +1384,7 @@ pub fn standard_schema(topic: &str) -> Option<(&'static str, Value)> {
         .find(|s| s.0 == topic)
         .and_then(|s| match s.2 {
             Encoding::Json(schema) => Some((s.1, schema())),
-            Encoding::Proto(_) => None,
+            Encoding::Proto => None,
         })
         .or_else(|| match topic {
             topic::TF => Some(("foxglove.FrameTransform", frame_transform_schema())),
@@ -1696,11 +1682,10 @@ mod tests {
             values: NamedValues(&values),
         };
         check("tiltsim.Controller", &controller, st(&controller));
-        // The channel names are the message types' full names.
+        // Every protobuf channel's schema name is a message type of the schema.
         for (topic, name, encoding) in STANDARD {
-            if let Encoding::Proto(t) = encoding {
-                assert_eq!(name, format!("tiltsim.{}", t.name), "{topic}");
-                assert!(schema.has(name));
+            if let Encoding::Proto = encoding {
+                assert!(schema.has(name), "{topic}: {name}");
             }
         }
     }

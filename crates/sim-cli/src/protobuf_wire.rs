@@ -276,6 +276,8 @@ struct FieldInfo {
     ty: u64,
     /// Full name without the leading dot, for message fields.
     type_name: String,
+    /// A map field: its type is a map entry (resolved once the whole set is parsed).
+    map: bool,
 }
 
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -325,18 +327,26 @@ impl<'a> Wire<'a> {
         self.take(n)
     }
 
-    /// The next field: number, wire type and its raw value (`Varint` as the number,
-    /// fixed-width as little-endian bytes, LEN as the contents).
-    fn field(&mut self) -> WireResult<(u32, Raw<'a>)> {
-        let tag = self.varint()?;
-        let number = u32::try_from(tag >> 3).map_err(|_| "field number too large")?;
-        let raw = match (tag & 7) as u32 {
+    /// A value of wire type `wire` (`Varint` as the number, fixed-width as little-endian
+    /// bytes, LEN as the contents); `None` for a wire type not supported (groups).
+    fn value(&mut self, wire: u32) -> WireResult<Option<Raw<'a>>> {
+        Ok(Some(match wire {
             WIRE_VARINT => Raw::Varint(self.varint()?),
             WIRE_I64 => Raw::I64(self.take(8)?.try_into().map_err(|_| "i64")?),
             WIRE_LEN => Raw::Len(self.len_delimited()?),
             WIRE_I32 => Raw::I32(self.take(4)?.try_into().map_err(|_| "i32")?),
-            w => return Err(format!("wire type {w} of field {number} not supported")),
-        };
+            _ => return Ok(None),
+        }))
+    }
+
+    /// The next field: number and raw value.
+    fn field(&mut self) -> WireResult<(u32, Raw<'a>)> {
+        let tag = self.varint()?;
+        let number = u32::try_from(tag >> 3).map_err(|_| "field number too large")?;
+        let wire = (tag & 7) as u32;
+        let raw = self
+            .value(wire)?
+            .ok_or_else(|| format!("wire type {wire} of field {number} not supported"))?;
         Ok((number, raw))
     }
 }
@@ -406,6 +416,15 @@ impl Schema {
             }
             Ok(())
         })?;
+        let entries: Vec<String> = (schema.types.iter())
+            .filter(|(_, t)| t.map_entry)
+            .map(|(name, _)| name.clone())
+            .collect();
+        for t in schema.types.values_mut() {
+            for f in &mut t.fields {
+                f.map = f.ty == TYPE_MESSAGE && entries.contains(&f.type_name);
+            }
+        }
         Ok(schema)
     }
 
@@ -443,8 +462,8 @@ impl Schema {
 
     /// Decodes one message of type `full_name` into a JSON object: every declared field,
     /// absent ones at their protobuf default (0, "", empty list or map; `null` for a
-    /// message); repeated fields as arrays, maps as objects, nested messages as objects. Non-finite numbers become
-    /// `null`. Unknown fields are skipped.
+    /// message); repeated fields as arrays, maps as objects, nested messages as objects.
+    /// Non-finite numbers become `null`. Unknown fields are skipped.
     pub fn decode(&self, full_name: &str, bytes: &[u8]) -> WireResult<Value> {
         self.decode_depth(full_name, bytes, 0)
     }
@@ -470,14 +489,10 @@ impl Schema {
                 }
                 (TYPE_STRING, raw) => out.push(Value::String(text_of(raw, &f.name)?)),
                 // Packed numbers.
-                (ty, Raw::Len(b)) if ty != TYPE_MESSAGE => {
+                (ty, Raw::Len(b)) => {
                     let mut w = Wire { b };
                     while !w.b.is_empty() {
-                        let raw = match wire_type_of(ty) {
-                            WIRE_I64 => Raw::I64(w.take(8)?.try_into().map_err(|_| "i64")?),
-                            WIRE_I32 => Raw::I32(w.take(4)?.try_into().map_err(|_| "i32")?),
-                            _ => Raw::Varint(w.varint()?),
-                        };
+                        let raw = w.value(wire_type_of(ty))?.ok_or("packed element")?;
                         out.push(number(ty, raw, &f.name)?);
                     }
                 }
@@ -487,8 +502,7 @@ impl Schema {
         })?;
         let mut obj = Map::new();
         for (f, vals) in info.fields.iter().zip(values) {
-            let is_map = self.types.get(&f.type_name).is_some_and(|t| t.map_entry);
-            let v = if is_map {
+            let v = if f.map {
                 let mut map = Map::new();
                 for e in vals {
                     let key = match e.get("key") {
@@ -524,6 +538,7 @@ fn parse_field(bytes: &[u8]) -> WireResult<FieldInfo> {
         repeated: false,
         ty: 0,
         type_name: String::new(),
+        map: false,
     };
     parse_fields(bytes, |n, raw| {
         match n {
