@@ -503,14 +503,31 @@ impl DrydenParams {
 /// (`1 − e^(−x) Σ_{j<k} x^j/j!`), by its series `e^(−x) Σ_{j≥k} x^j/j!` for `x < 1`,
 /// where the closed form cancels. `0` for `x ≤ 0` or NaN, `1` for large `x`.
 fn lower_gamma_p(k: u32, x: f64) -> f64 {
-    /// 2⁻⁵⁴: a term below `sum · QUARTER_ULP` is under half an ulp of the sum.
-    const QUARTER_ULP: f64 = 1.0 / 18_014_398_509_481_984.0;
     if x.is_nan() || x <= 0.0 {
         return 0.0;
     }
     if x > 2.0 * THETA_DECORRELATED {
         return 1.0;
     }
+    lower_gamma_p_given_exp(k, x, exp(-x))
+}
+
+/// `[P(1, x), P(2, x), P(3, x)]` of [`lower_gamma_p`], bit for bit, with one exponential.
+fn lower_gamma_p_123(x: f64) -> [f64; 3] {
+    if x.is_nan() || x <= 0.0 {
+        return [0.0; 3];
+    }
+    if x > 2.0 * THETA_DECORRELATED {
+        return [1.0; 3];
+    }
+    let e = exp(-x);
+    [1, 2, 3].map(|k| lower_gamma_p_given_exp(k, x, e))
+}
+
+/// `P(k, x)` for `0 < x ≤ 2 θ_decorrelated` and `e = e^(−x)`.
+fn lower_gamma_p_given_exp(k: u32, x: f64, e: f64) -> f64 {
+    /// 2⁻⁵⁴: a term below `sum · QUARTER_ULP` is under half an ulp of the sum.
+    const QUARTER_ULP: f64 = 1.0 / 18_014_398_509_481_984.0;
     if x < 1.0 {
         // x^k/k! · (1 + x/(k+1) + x²/((k+1)(k+2)) + …); 30 terms reach 1e-32 at x = 1.
         // The terms fall, so once one is below `sum · 2⁻⁵⁴` (under half an ulp of the
@@ -530,14 +547,14 @@ fn lower_gamma_p(k: u32, x: f64) -> f64 {
                 break;
             }
         }
-        exp(-x) * sum
+        e * sum
     } else {
         let poly = match k {
             1 => 1.0,
             2 => 1.0 + x,
             _ => 1.0 + x + 0.5 * x * x,
         };
-        (1.0 - exp(-x) * poly).clamp(0.0, 1.0)
+        (1.0 - e * poly).clamp(0.0, 1.0)
     }
 }
 
@@ -726,9 +743,8 @@ fn second_order_step(z: [f64; 2], theta: f64, n: [f64; 2]) -> [f64; 2] {
     }
     let e = exp(-theta);
     let x = 2.0 * theta;
-    let q11 = lower_gamma_p(1, x);
-    let q12 = lower_gamma_p(2, x) * FRAC_1_SQRT_2;
-    let q22 = lower_gamma_p(3, x);
+    let [q11, q12, q22] = lower_gamma_p_123(x);
+    let q12 = q12 * FRAC_1_SQRT_2;
     let g11 = sqrt(q11);
     let g21 = if g11 > 0.0 { q12 / g11 } else { 0.0 };
     let g22 = sqrt((q22 - g21 * g21).max(0.0));
@@ -1151,6 +1167,20 @@ mod tests {
                     thirty_terms(k, x).to_bits(),
                     "k {k}, x {x:e}"
                 );
+            }
+        }
+    }
+
+    #[test]
+    fn incomplete_gammas_with_one_exponential_equal_each_alone() {
+        let mut rng = crate::random::Pcg32::new(11, 3);
+        let fixed = [f64::NAN, -1.0, 0.0, 1e-300, 1.0, 700.0, 701.0, f64::INFINITY];
+        let drawn = (0..5_000).map(|_| libm::pow(10.0, 6.0 * rng.uniform() - 4.0));
+        for x in fixed.into_iter().chain(drawn) {
+            let all = lower_gamma_p_123(x);
+            for k in 1..=3 {
+                let one = lower_gamma_p(k, x);
+                assert_eq!(all[k as usize - 1].to_bits(), one.to_bits(), "k {k}, x {x:e}");
             }
         }
     }
