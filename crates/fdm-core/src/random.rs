@@ -44,7 +44,7 @@
 //! implementation, not the platform's math library), so one seed gives bit-identical
 //! sequences on every target. Nothing here panics or allocates.
 use core::f64::consts::PI;
-use libm::{cos, log, sin, sqrt};
+use libm::{log, sincos, sqrt};
 
 /// PCG32's LCG multiplier.
 const PCG_MULTIPLIER: u64 = 6_364_136_223_846_793_005;
@@ -108,8 +108,9 @@ impl Pcg32 {
         let u2 = self.uniform();
         let r = sqrt(-2.0 * log(u1));
         let angle = 2.0 * PI * u2;
-        self.spare_normal = Some(r * sin(angle));
-        r * cos(angle)
+        let (sin_a, cos_a) = sincos(angle);
+        self.spare_normal = Some(r * sin_a);
+        r * cos_a
     }
 
     /// A child generator seeded from two 64-bit draws of this one (which advances).
@@ -187,6 +188,19 @@ mod tests {
         // Standard error 1/√(12 n) ≈ 6.5e-4: 5e-3 is more than 7 standard errors.
         assert!((mean - 0.5).abs() < 5e-3, "mean {mean}");
         assert!(lo < 1e-4 && hi > 1.0 - 1e-4, "range [{lo}, {hi}]");
+    }
+
+    #[test]
+    fn normal_pairs_are_box_muller_with_separate_sine_and_cosine_bit_for_bit() {
+        // `normal` takes both from one `sincos`; the stream must stay that of
+        // `r cos θ, r sin θ` with `sin` and `cos` (every seeded result depends on it).
+        let (mut g, mut u) = (Pcg32::new(5, 9), Pcg32::new(5, 9));
+        for _ in 0..50_000 {
+            let r = sqrt(-2.0 * log(1.0 - u.uniform()));
+            let angle = 2.0 * PI * u.uniform();
+            assert_eq!(g.normal().to_bits(), (r * libm::cos(angle)).to_bits());
+            assert_eq!(g.normal().to_bits(), (r * libm::sin(angle)).to_bits());
+        }
     }
 
     #[test]
@@ -275,8 +289,8 @@ mod tests {
         let u1 = 1.0 - expect;
         let u2 = ((0xba1d_3330_83d2_f293u64 >> 11) as f64) / 9_007_199_254_740_992.0;
         let r = sqrt(-2.0 * log(u1));
-        assert_eq!(z0.to_bits(), (r * cos(2.0 * PI * u2)).to_bits());
-        assert_eq!(z1.to_bits(), (r * sin(2.0 * PI * u2)).to_bits());
+        assert_eq!(z0.to_bits(), (r * libm::cos(2.0 * PI * u2)).to_bits());
+        assert_eq!(z1.to_bits(), (r * libm::sin(2.0 * PI * u2)).to_bits());
         assert_eq!(
             z0.to_bits(),
             PINNED_Z0_BITS,
