@@ -264,6 +264,8 @@ pub struct CoefficientPoint {
 /// past the zero-thrust J if windmilling matters). A NaN J reads the first point.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CoefficientTable {
+    /// The advance ratios, then `+∞` up to the capacity (so that a lookup may count the
+    /// points below J over the whole array).
     j: [f64; TABLE_CAPACITY],
     c_t: [f64; TABLE_CAPACITY],
     c_p: [f64; TABLE_CAPACITY],
@@ -293,7 +295,7 @@ impl CoefficientTable {
             return Err(PropellerError::TableTooLong);
         }
         let mut t = Self {
-            j: [0.0; TABLE_CAPACITY],
+            j: [f64::INFINITY; TABLE_CAPACITY],
             c_t: [0.0; TABLE_CAPACITY],
             c_p: [0.0; TABLE_CAPACITY],
             inv_gap: [0.0; TABLE_CAPACITY],
@@ -363,10 +365,12 @@ impl CoefficientTable {
         if n < 2 {
             return (self.c_t[0], self.c_p[0]);
         }
-        // Interval [k, k + 1] holding x, k ≤ n − 2.
+        // Interval [k, k + 1] holding x, k ≤ n − 2: the number of interior points below x
+        // (the points increase; x ≤ j[n − 1] and the padding is +∞). A count over the
+        // whole array has no data-dependent branch, unlike a scan or a bisection.
         let mut k = 0;
-        while k + 2 < n && x > self.j[(k + 1).min(TABLE_CAPACITY - 1)] {
-            k += 1;
+        for &j in &self.j[1..TABLE_CAPACITY - 1] {
+            k += usize::from(x > j);
         }
         let k = k.min(TABLE_CAPACITY - 2);
         let (ja, jb) = (self.j[k], self.j[k + 1]);
@@ -829,6 +833,61 @@ mod tests {
 
     fn axial(v_axial_mps: f64) -> RotorInflow {
         RotorInflow::from_hub_velocity(Vector3::new(v_axial_mps, 0.0, 0.0))
+    }
+
+    /// The interpolation written out with a linear search for the interval and a
+    /// division for the weight, as a reference for `lookup`'s count and stored reciprocal.
+    fn lookup_by_search(points: &[(f64, f64, f64)], x: f64) -> (f64, f64) {
+        let (first, last) = (points[0], points[points.len() - 1]);
+        if x.is_nan() || x <= first.0 {
+            return (first.1, first.2);
+        }
+        if x >= last.0 {
+            return (last.1, last.2);
+        }
+        let k = (0..points.len() - 1)
+            .find(|&k| x <= points[k + 1].0)
+            .unwrap();
+        let (a, b) = (points[k], points[k + 1]);
+        let w = (x - a.0) / (b.0 - a.0);
+        (a.1 + w * (b.1 - a.1), a.2 + w * (b.2 - a.2))
+    }
+
+    #[test]
+    fn lookup_matches_a_searched_interpolation_between_and_at_every_breakpoint() {
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut uniform = move || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for n in 1..=TABLE_CAPACITY {
+            let mut points = [(0.0, 0.0, 0.0); TABLE_CAPACITY];
+            let mut j = -0.3;
+            for p in points.iter_mut().take(n) {
+                j += 0.01 + uniform();
+                *p = (j, 0.2 * uniform() - 0.05, 0.1 * uniform());
+            }
+            let points = &points[..n];
+            let t = table(points);
+            let (lo, hi) = (points[0].0 - 0.5, points[n - 1].0 + 0.5);
+            let breakpoints = points.iter().map(|p| p.0);
+            let between = (0..200).map(|_| lo + (hi - lo) * uniform());
+            let special = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -1e300, 1e300];
+            for x in breakpoints.chain(between).chain(special) {
+                let (c_t, c_p) = t.lookup(x);
+                let (c_t_ref, c_p_ref) = lookup_by_search(points, x);
+                // Reciprocal times difference against a quotient: a few ulps apart.
+                assert!(
+                    close(c_t, c_t_ref, 1e-14) && close(c_p, c_p_ref, 1e-14),
+                    "{n} points, J = {x}: ({c_t}, {c_p}) against ({c_t_ref}, {c_p_ref})"
+                );
+            }
+            // Below the table the first point is held exactly (weight 0); above it the
+            // last is reached through the last interval's weight (1 to an ulp).
+            assert_eq!(t.lookup(lo), (points[0].1, points[0].2));
+        }
     }
 
     #[test]
