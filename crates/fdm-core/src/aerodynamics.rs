@@ -360,18 +360,53 @@ fn logistic(x: f64) -> f64 {
 /// \[rad\], stall angle `alpha_stall_rad` \[rad\] and blend sharpness `sharpness_per_rad`
 /// [1/rad]: 1 at α = 0, ≈ 1 below stall, 0 at α = ±π, in [0, 1].
 pub fn attached_weight(alpha_rad: f64, alpha_stall_rad: f64, sharpness_per_rad: f64) -> f64 {
-    let s = |a: f64| {
-        logistic(sharpness_per_rad * (alpha_stall_rad - a))
-            * logistic(sharpness_per_rad * (alpha_stall_rad + a))
-    };
-    let s_pi = s(core::f64::consts::PI);
-    // s(0): both factors are S(M α_s).
-    let s_stall = logistic(sharpness_per_rad * alpha_stall_rad);
-    let denom = s_stall * s_stall - s_pi;
-    if denom > 1e-9 {
-        ((s(alpha_rad) - s_pi) / denom).clamp(0.0, 1.0)
-    } else {
-        0.0
+    StallBlend::new(alpha_stall_rad, sharpness_per_rad).weight(alpha_rad)
+}
+
+/// The stall blend of one airframe: α_s, M and the normalization `s(π)`, `s(0)² − s(π)` of
+/// σ(α) (module header), which depend on the parameters alone.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StallBlend {
+    alpha_stall_rad: f64,
+    sharpness_per_rad: f64,
+    s_pi: f64,
+    denom: f64,
+}
+
+impl StallBlend {
+    /// The blend of stall angle `alpha_stall_rad` \[rad\] and sharpness
+    /// `sharpness_per_rad` [1/rad].
+    pub fn new(alpha_stall_rad: f64, sharpness_per_rad: f64) -> Self {
+        let mut b = Self {
+            alpha_stall_rad,
+            sharpness_per_rad,
+            s_pi: 0.0,
+            denom: 0.0,
+        };
+        b.s_pi = b.s(core::f64::consts::PI);
+        // s(0): both factors are S(M α_s).
+        let s_stall = logistic(sharpness_per_rad * alpha_stall_rad);
+        b.denom = s_stall * s_stall - b.s_pi;
+        b
+    }
+
+    /// The blend of `params`.
+    pub fn of(params: &AeroParams) -> Self {
+        Self::new(params.alpha_stall_rad, params.stall_sharpness_per_rad)
+    }
+
+    fn s(&self, alpha_rad: f64) -> f64 {
+        let (m, a_s) = (self.sharpness_per_rad, self.alpha_stall_rad);
+        logistic(m * (a_s - alpha_rad)) * logistic(m * (a_s + alpha_rad))
+    }
+
+    /// σ(α) at `alpha_rad` \[rad\] (see [`attached_weight`]).
+    pub fn weight(&self, alpha_rad: f64) -> f64 {
+        if self.denom > 1e-9 {
+            ((self.s(alpha_rad) - self.s_pi) / self.denom).clamp(0.0, 1.0)
+        } else {
+            0.0
+        }
     }
 }
 
@@ -392,17 +427,31 @@ pub fn loads(
     omega_air_b_radps: &Vector3<f64>,
     surface_deflections_rad: &[f64],
 ) -> AeroLoads {
+    loads_blended(
+        params,
+        &StallBlend::of(params),
+        air,
+        omega_air_b_radps,
+        surface_deflections_rad,
+    )
+}
+
+/// [`loads`] with the stall blend of `params` computed beforehand (`blend` must be
+/// [`StallBlend::of`]`(params)`; repeated evaluations keep it).
+pub fn loads_blended(
+    params: &AeroParams,
+    blend: &StallBlend,
+    air: &AirData,
+    omega_air_b_radps: &Vector3<f64>,
+    surface_deflections_rad: &[f64],
+) -> AeroLoads {
     let alpha = air.alpha_rad;
     let (sa, ca) = sincos(alpha);
     let (sb, cb) = sincos(air.beta_rad);
     let (cb2, sb2) = (cb * cb, sb * sb);
 
     // Longitudinal coefficients in the plane of symmetry, blended into stall.
-    let sigma = attached_weight(
-        alpha,
-        params.alpha_stall_rad,
-        params.stall_sharpness_per_rad,
-    );
+    let sigma = blend.weight(alpha);
     let cl_lin_alpha = params.c_l_per_rad * alpha;
     let cl_alpha = sigma * (params.c_l0 + cl_lin_alpha) + (1.0 - sigma) * 2.0 * sa * ca;
     let cd_alpha = params.c_d0

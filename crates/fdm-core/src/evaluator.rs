@@ -9,9 +9,12 @@
 //! computes a pose again only when one of them changed. The vehicle's mass sums (mass,
 //! first moment, inertia about the origin: [`MassSums`]) are a pure function of the poses:
 //! it keeps the last ones until a pose is computed again, and an evaluation whose every
-//! rotor finds its remembered `(δ, δ̇, δ̈)` reuses them. It borrows the model, so the
-//! parameters cannot change under what it remembers; its derivatives and outputs are
-//! those of [`TiltRotor::rate`] and [`TiltRotor::derivative`] bit for bit.
+//! rotor finds its remembered `(δ, δ̇, δ̈)` reuses them. The stall blend's normalization
+//! ([`crate::aerodynamics::StallBlend`]) depends on the airframe's parameters alone and is
+//! computed once. It borrows the model, so the parameters cannot change under what it
+//! remembers; its derivatives and outputs are those of [`TiltRotor::rate`] and
+//! [`TiltRotor::derivative`] bit for bit.
+use crate::aerodynamics::{AeroParams, StallBlend};
 use crate::flight_condition::Environment;
 use crate::rotor_coupling::{MassSums, RotorBody, RotorMotion, RotorPose};
 use crate::tiltrotor::{
@@ -36,6 +39,7 @@ impl<'a> Evaluator<'a> {
                 last: [None; MAX_ROTORS],
                 spare: None,
                 mass: None,
+                stall: StallBlend::of(&model.aero),
             },
         }
     }
@@ -77,6 +81,8 @@ struct PoseMemo {
     /// The mass sums of rotors 0..n at the remembered poses (forgotten when a pose is
     /// computed again).
     mass: Option<(usize, MassSums)>,
+    /// The stall blend of the borrowed model's airframe.
+    stall: StallBlend,
 }
 
 /// The bit patterns of `(δ, δ̇, δ̈)` that a pose depends on.
@@ -89,6 +95,11 @@ fn pose_key(motion: &RotorMotion) -> [u64; 3] {
 }
 
 impl PoseSource for PoseMemo {
+    /// The blend computed when the model was borrowed (the model cannot change).
+    fn stall_blend(&self, _aero: &AeroParams) -> StallBlend {
+        self.stall
+    }
+
     #[inline(always)]
     fn pose(&mut self, i: usize, body: &RotorBody, motion: &RotorMotion) -> &RotorPose {
         let key = pose_key(motion);

@@ -20,7 +20,7 @@
 //! Tilt: δ = 0 thrust along the zero-tilt rotor axis (body +x for a conventional layout),
 //! δ = 90° thrust along -z (hover).
 use crate::actuator::{Actuator, ActuatorMode, ActuatorParams};
-use crate::aerodynamics::{self, AeroLoads, AeroParams};
+use crate::aerodynamics::{self, AeroLoads, AeroParams, StallBlend};
 use crate::bounds::at_least;
 use crate::flight_condition::{Environment, FlightCondition};
 use crate::landing_gear::{GearBodyState, GearInputs, GearOutput, LandingGear};
@@ -297,8 +297,13 @@ impl TiltRotor {
 
         // Airframe aerodynamics.
         let air = fc.air_data();
-        let aero =
-            aerodynamics::loads(&self.aero, &air, &fc.omega_eb_b_radps, &s.surface_rad[..ns]);
+        let aero = aerodynamics::loads_blended(
+            &self.aero,
+            &poses.stall_blend(&self.aero),
+            &air,
+            &fc.omega_eb_b_radps,
+            &s.surface_rad[..ns],
+        );
 
         // Each rotor's motion; the mass sums if `poses` remembers them for these motions.
         let mut motions = [(RotorMotion::default(), 0.0); MAX_ROTORS];
@@ -435,9 +440,15 @@ impl TiltRotor {
     }
 }
 
-/// Where [`TiltRotor::evaluate`] gets rotor `i`'s pose: `body.pose(motion)`, computed or
-/// remembered (lent, not copied).
+/// Where [`TiltRotor::evaluate`] gets what depends on the parameters and the tilts alone:
+/// rotor `i`'s pose `body.pose(motion)` (lent, not copied), the mass sums and the stall
+/// blend, computed or remembered.
 pub(crate) trait PoseSource {
+    /// The stall blend of the airframe `aero` ([`StallBlend::of`]).
+    fn stall_blend(&self, aero: &AeroParams) -> StallBlend {
+        StallBlend::of(aero)
+    }
+
     /// The pose of rotor `i` (assembly `body`) at `motion`.
     fn pose(&mut self, i: usize, body: &RotorBody, motion: &RotorMotion) -> &RotorPose;
 
