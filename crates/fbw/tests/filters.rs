@@ -1,44 +1,83 @@
 //! The filter blocks against analytic facts: DC gains, step responses, steady sine
 //! responses measured by simulation, noise variance, NaN handling.
+//!
+//! The filters run in the crate's [`Real`]; the analytic values are formed in `f64` (from
+//! the sample period the filters were given) and the outputs compared as `f64`.
+#![allow(clippy::useless_conversion)] // `f64::from(Real)` converts in the f32 build
 mod common;
 
-use common::{db, sine_response, Rng};
+use common::{db, sine_response, Rng, HUGE};
 use fbw::filters::{Biquad, DelayBandStop, Filter, LowPass, MovingAverage, Notch, Washout};
+use fbw::Real;
 use proptest::prelude::*;
 use std::f64::consts::PI;
 
-const DT_S: f64 = 0.01; // the 100 Hz loop of [B §6.5]
-                        // 2000 samples = 20 s hold a whole number of periods of 0.5, 1, 6.5, 9 Hz … at 100 Hz.
+const DT_S: Real = 0.01; // the 100 Hz loop of [B §6.5]
+/// [`DT_S`] as the analytic values take it (a cast: `f64::from` is not `const`).
+#[allow(clippy::unnecessary_cast)] // the identity in the f64 build
+const DT: f64 = DT_S as f64;
+// 2000 samples = 20 s hold a whole number of periods of 0.5, 1, 6.5, 9 Hz … at 100 Hz.
 const SETTLE: usize = 3000;
 const MEASURE: usize = 2000;
 
+// Bounds of the checks against analytic values where the f32 build needs looser ones.
+#[cfg(not(feature = "f32"))]
+mod bound {
+    pub const STEP_RESPONSE: f64 = 1e-12;
+    pub const SINE_GAIN: f64 = 1e-9;
+    pub const SINE_PHASE: f64 = 1e-9;
+    pub const STEADY_OUTPUT: f64 = 1e-12;
+    pub const DC_GAIN: f64 = 1e-14;
+    pub const WEIGHT_SUM: f64 = 1e-15;
+}
+#[cfg(feature = "f32")]
+mod bound {
+    // Single-precision rounding (ε = 1.2e-7) throughout; the worst error seen in brackets.
+    /// A first-order state stops where `k (x − y)` rounds away, `|x − y| ≈ ½ ulp / k`
+    /// (1.5e-6 for the washout's τ = 0.5 s; 8.9e-7 for the low-pass of τ = 0.3 s).
+    pub const STEP_RESPONSE: f64 = 3e-6;
+    /// The measured gain of a sine through the filter (4.0e-8).
+    pub const SINE_GAIN: f64 = 2e-7;
+    /// The measured phase of a sine through the filter, rad (2.4e-8).
+    pub const SINE_PHASE: f64 = 1e-7;
+    /// A steady output of 2 to 4 (9.5e-7: 2 ulp of 4).
+    pub const STEADY_OUTPUT: f64 = 2e-6;
+    /// The notch's DC gain from its coefficients (2.4e-7: 2 ulp of 1).
+    pub const DC_GAIN: f64 = 1e-6;
+    /// The band-stop's two weights, each rounded once (1.5e-8).
+    pub const WEIGHT_SUM: f64 = 1e-7;
+}
+use bound::*;
+
 #[test]
 fn low_pass_step_response_is_the_sampled_exponential() {
-    let tau_s = 0.3;
+    let tau_s: Real = 0.3;
     let mut f = LowPass::new(tau_s, DT_S).unwrap();
     for k in 0..2000 {
-        let y = f.update(1.0);
-        let t_s = (k + 1) as f64 * DT_S;
-        assert!((y - (1.0 - (-t_s / tau_s).exp())).abs() < 1e-12, "k = {k}");
+        let y = f64::from(f.update(1.0));
+        let t_s = (k + 1) as f64 * DT;
+        let exact = 1.0 - (-t_s / f64::from(tau_s)).exp();
+        assert!((y - exact).abs() < STEP_RESPONSE, "k = {k}: {y} vs {exact}");
     }
     // DC gain 1.
-    assert!((f.output() - 1.0).abs() < 1e-12);
+    let y = f64::from(f.output());
+    assert!((y - 1.0).abs() < STEP_RESPONSE, "{y}");
 }
 
 #[test]
 fn low_pass_time_constant_from_the_step_response() {
     for tau_s in [0.05, 0.2, 0.45 / 9f64.ln(), 1.0] {
-        let mut f = LowPass::new(tau_s, DT_S).unwrap();
+        let mut f = LowPass::new(tau_s as Real, DT_S).unwrap();
         // Time at which the step response reaches 1 − 1/e, counting the sample at which the
         // step is applied as t = T (the output responds at once).
         let mut k = 0;
-        while f.update(1.0) < 1.0 - (-1.0f64).exp() {
+        while f64::from(f.update(1.0)) < 1.0 - (-1.0f64).exp() {
             k += 1;
         }
-        let t63_s = (k + 1) as f64 * DT_S;
+        let t63_s = (k + 1) as f64 * DT;
         // (the threshold falls exactly on a sample for τ = 100 T: allow the rounding)
         assert!(
-            t63_s >= tau_s - 1e-12 && t63_s <= tau_s + DT_S + 1e-12,
+            t63_s >= tau_s - 1e-12 && t63_s <= tau_s + DT + 1e-12,
             "τ = {tau_s}: {t63_s}"
         );
     }
@@ -58,26 +97,31 @@ fn low_pass_rise_time_constructor() {
             t90 = Some(k);
         }
     }
-    let rise_s = (t90.unwrap() - t10.unwrap()) as f64 * DT_S;
-    assert!((rise_s - 0.45).abs() <= DT_S, "{rise_s}");
+    let rise_s = (t90.unwrap() - t10.unwrap()) as f64 * DT;
+    assert!((rise_s - 0.45).abs() <= DT, "{rise_s}");
 }
 
 #[test]
 fn low_pass_frequency_response() {
-    let tau_s = 0.1;
+    let tau_s: Real = 0.1;
     let mut f = LowPass::new(tau_s, DT_S).unwrap();
-    let a = (-DT_S / tau_s).exp();
+    let tau_s = f64::from(tau_s);
+    let a = (-DT / tau_s).exp();
     for freq_hz in [0.5, 1.0, 2.5, 5.0, 10.0] {
-        let (gain, phase) = sine_response(&mut f, freq_hz, DT_S, SETTLE, MEASURE);
+        let (gain, phase) = sine_response(&mut f, freq_hz, DT, SETTLE, MEASURE);
         // H(z) = (1 − a) / (1 − a z⁻¹) on the unit circle.
-        let w = 2.0 * PI * freq_hz * DT_S;
+        let w = 2.0 * PI * freq_hz * DT;
         let (re, im) = (1.0 - a * w.cos(), a * w.sin());
         let expected = (1.0 - a) / (re * re + im * im).sqrt();
         assert!(
-            (gain - expected).abs() < 1e-9,
+            (gain - expected).abs() < SINE_GAIN,
             "{freq_hz} Hz: {gain} vs {expected}"
         );
-        assert!((phase + im.atan2(re)).abs() < 1e-9);
+        let phase_error = (phase + im.atan2(re)).abs();
+        assert!(
+            phase_error < SINE_PHASE,
+            "{freq_hz} Hz: phase off by {phase_error}"
+        );
         // Close to the continuous filter well below the sample rate.
         if freq_hz <= 1.0 {
             let continuous = 1.0 / (1.0 + (2.0 * PI * freq_hz * tau_s).powi(2)).sqrt();
@@ -88,21 +132,25 @@ fn low_pass_frequency_response() {
 
 #[test]
 fn washout_removes_steady_inputs_and_passes_steps() {
-    let tau_s = 0.5;
+    let tau_s: Real = 0.5;
     let mut f = Washout::new(tau_s, DT_S).unwrap();
-    let a = (-DT_S / tau_s).exp();
+    let tau_s = f64::from(tau_s);
+    let a = (-DT / tau_s).exp();
     for k in 0..2000 {
-        let y = f.update(1.0);
-        assert!((y - a.powi(k + 1)).abs() < 1e-12, "k = {k}");
+        let y = f64::from(f.update(1.0));
+        let exact = a.powi(k + 1);
+        assert!((y - exact).abs() < STEP_RESPONSE, "k = {k}: {y} vs {exact}");
     }
-    assert!(f.output().abs() < 1e-12); // DC gain 0
-                                       // A steady turn rate is washed out from its first sample after a reset to it.
+    let y = f64::from(f.output());
+    assert!(y.abs() < STEP_RESPONSE, "{y}"); // DC gain 0
+                                             // A steady turn rate is washed out from its first sample after a reset to it.
     f.reset(0.3);
     for _ in 0..10 {
-        assert!(f.update(0.3).abs() < 1e-15);
+        let y = f64::from(f.update(0.3));
+        assert!(y.abs() < 1e-15, "{y}");
     }
     // Fast signals pass: gain at 10 Hz within 1 % of the continuous τs/(τs+1).
-    let (gain, _) = sine_response(&mut f, 10.0, DT_S, SETTLE, MEASURE);
+    let (gain, _) = sine_response(&mut f, 10.0, DT, SETTLE, MEASURE);
     let x = 2.0 * PI * 10.0 * tau_s;
     assert!((gain - x / (1.0 + x * x).sqrt()).abs() < 0.01, "{gain}");
 }
@@ -110,9 +158,9 @@ fn washout_removes_steady_inputs_and_passes_steps() {
 #[test]
 fn notch_attenuates_the_structural_modes_at_100_hz() {
     for centre_hz in [6.5, 9.0] {
-        let mut f = Notch::new(centre_hz, DT_S).unwrap();
-        let (at_centre, _) = sine_response(&mut f, centre_hz, DT_S, SETTLE, MEASURE);
-        let (at_1hz, _) = sine_response(&mut f, 1.0, DT_S, SETTLE, MEASURE);
+        let mut f = Notch::new(centre_hz as Real, DT_S).unwrap();
+        let (at_centre, _) = sine_response(&mut f, centre_hz, DT, SETTLE, MEASURE);
+        let (at_1hz, _) = sine_response(&mut f, 1.0, DT, SETTLE, MEASURE);
         println!(
             "notch {centre_hz} Hz: {:.1} dB at centre, {:.3} dB at 1 Hz",
             db(at_centre),
@@ -125,23 +173,25 @@ fn notch_attenuates_the_structural_modes_at_100_hz() {
         for _ in 0..1000 {
             f.update(2.0);
         }
-        assert!((f.output() - 2.0).abs() < 1e-12);
-        assert!((f.section().dc_gain() - 1.0).abs() < 1e-14);
+        let (y, dc_gain) = (f64::from(f.output()), f64::from(f.section().dc_gain()));
+        assert!((y - 2.0).abs() < STEADY_OUTPUT, "{y}");
+        assert!((dc_gain - 1.0).abs() < DC_GAIN, "{dc_gain}");
     }
 }
 
 #[test]
 fn notch_matches_the_continuous_notch_at_the_warped_frequency() {
     // Tustin maps discrete ω onto continuous K tan(ωT/2), K = ω₀ / tan(ω₀T/2).
-    let (centre_hz, zeta) = (6.5, 0.7);
+    let (centre_hz, zeta): (Real, Real) = (6.5, 0.7);
     let mut f = Notch::with_damping(centre_hz, zeta, DT_S).unwrap();
+    let (centre_hz, zeta) = (f64::from(centre_hz), f64::from(zeta));
     let w0 = 2.0 * PI * centre_hz;
-    let k = w0 / (w0 * DT_S / 2.0).tan();
+    let k = w0 / (w0 * DT / 2.0).tan();
     for freq_hz in [0.5, 1.0, 3.0, 5.0, 6.0, 7.0, 8.0, 12.5, 20.0, 40.0] {
-        let wa = k * (2.0 * PI * freq_hz * DT_S / 2.0).tan();
+        let wa = k * (2.0 * PI * freq_hz * DT / 2.0).tan();
         let num = w0 * w0 - wa * wa;
         let expected = num.abs() / (num * num + (2.0 * zeta * w0 * wa).powi(2)).sqrt();
-        let (gain, _) = sine_response(&mut f, freq_hz, DT_S, SETTLE, MEASURE);
+        let (gain, _) = sine_response(&mut f, freq_hz, DT, SETTLE, MEASURE);
         assert!(
             (gain - expected).abs() < 1e-6,
             "{freq_hz} Hz: {gain} vs {expected}"
@@ -155,18 +205,19 @@ fn notch_without_prewarping_is_too_weak() {
     // attenuates less than 40 dB — the weakness pre-warping removes.
     for centre_hz in [6.5, 9.0] {
         let w0 = 2.0 * PI * centre_hz;
-        let k = 2.0 / DT_S;
+        let k = 2.0 / DT;
         let (k2, w2) = (k * k, w0 * w0);
         let mut naive = Biquad::from_coefficients(
-            [k2 + w2, 2.0 * (w2 - k2), k2 + w2],
+            [k2 + w2, 2.0 * (w2 - k2), k2 + w2].map(|c| c as Real),
             [
                 k2 + 2.0 * w0 * k + w2,
                 2.0 * (w2 - k2),
                 k2 - 2.0 * w0 * k + w2,
-            ],
+            ]
+            .map(|c| c as Real),
         )
         .unwrap();
-        let (gain, _) = sine_response(&mut naive, centre_hz, DT_S, SETTLE, MEASURE);
+        let (gain, _) = sine_response(&mut naive, centre_hz, DT, SETTLE, MEASURE);
         println!(
             "naive Tustin notch {centre_hz} Hz: {:.1} dB at centre",
             db(gain)
@@ -178,11 +229,15 @@ fn notch_without_prewarping_is_too_weak() {
 #[test]
 fn band_stop_nulls_the_modes_and_never_amplifies() {
     for centre_hz in [6.5, 9.0] {
-        let mut f = DelayBandStop::<16>::new(centre_hz, DT_S).unwrap();
+        let mut f = DelayBandStop::<16>::new(centre_hz as Real, DT_S).unwrap();
         let (alpha, beta) = f.weights();
-        assert!(alpha >= 0.0 && beta >= 0.0 && (alpha + beta - 0.5).abs() < 1e-15);
-        let (at_centre, _) = sine_response(&mut f, centre_hz, DT_S, SETTLE, MEASURE);
-        let (at_1hz, phase_1hz) = sine_response(&mut f, 1.0, DT_S, SETTLE, MEASURE);
+        let (alpha, beta) = (f64::from(alpha), f64::from(beta));
+        assert!(
+            alpha >= 0.0 && beta >= 0.0 && (alpha + beta - 0.5).abs() < WEIGHT_SUM,
+            "weights {alpha}, {beta}"
+        );
+        let (at_centre, _) = sine_response(&mut f, centre_hz, DT, SETTLE, MEASURE);
+        let (at_1hz, phase_1hz) = sine_response(&mut f, 1.0, DT, SETTLE, MEASURE);
         println!(
             "band-stop {centre_hz} Hz (n = {}): {:.1} dB at centre, {:.3} dB at 1 Hz, delay {} samples",
             f.span_samples(),
@@ -193,19 +248,21 @@ fn band_stop_nulls_the_modes_and_never_amplifies() {
         assert!(db(at_centre) <= -40.0);
         assert!(db(at_1hz) >= -1.0);
         // Linear phase: the delay is (n + 1)/2 samples.
-        let expected_phase = -2.0 * PI * 1.0 * DT_S * f.delay_samples();
-        assert!((phase_1hz - expected_phase).abs() < 1e-9);
+        let expected_phase = -2.0 * PI * 1.0 * DT * f64::from(f.delay_samples());
+        let phase_error = (phase_1hz - expected_phase).abs();
+        assert!(phase_error < SINE_PHASE, "phase off by {phase_error}");
         // |A(ω)| ≤ 1 everywhere: a sweep up to Nyquist.
         for i in 1..50 {
             let freq_hz = i as f64; // 1 … 49 Hz, whole periods in 2000 samples
-            let (gain, _) = sine_response(&mut f, freq_hz, DT_S, 100, MEASURE);
+            let (gain, _) = sine_response(&mut f, freq_hz, DT, 100, MEASURE);
             assert!(gain <= 1.0 + 1e-9, "{freq_hz} Hz: {gain}");
         }
         // DC gain 1.
         for _ in 0..20 {
             f.update(3.0);
         }
-        assert!((f.output() - 3.0).abs() < 1e-12);
+        let y = f64::from(f.output());
+        assert!((y - 3.0).abs() < STEADY_OUTPUT, "{y}");
     }
     // The delay line must hold the half period.
     assert!(DelayBandStop::<4>::new(6.5, DT_S).is_err());
@@ -220,8 +277,8 @@ fn moving_average_of_71_divides_white_noise_variance_by_71() {
     let (mut sum_in, mut sum_out) = (0.0, 0.0);
     let n = 1_000_000;
     for k in 0..n + 71 {
-        let x = sigma * rng.normal();
-        let y = f.update(x);
+        let x = (sigma * rng.normal()) as Real;
+        let (x, y) = (f64::from(x), f64::from(f.update(x)));
         if k >= 71 {
             sum_in += x * x;
             sum_out += y * y;
@@ -240,12 +297,12 @@ fn moving_average_of_71_divides_white_noise_variance_by_71() {
 #[test]
 fn moving_average_window_and_dc() {
     let mut f = MovingAverage::<5>::new();
-    let ys: Vec<f64> = (1..=7).map(|k| f.update(k as f64)).collect();
+    let ys: Vec<Real> = (1..=7).map(|k| f.update(k as Real)).collect();
     assert_eq!(ys, vec![0.2, 0.6, 1.2, 2.0, 3.0, 4.0, 5.0]);
     // Long runs do not drift (re-summing every window).
     let mut g = MovingAverage::<71>::new();
     for k in 0..100_000 {
-        g.update(1e6 + (k % 3) as f64 * 1e-3);
+        g.update(1e6 + (k % 3) as Real * 1e-3);
     }
     g.reset(0.0);
     for _ in 0..71 {
@@ -264,10 +321,10 @@ fn check_bad_samples_are_skipped<F: Filter + Clone>(mut filter: F) {
     let mut bad = 0;
     for k in 0..500 {
         let x = match k % 37 {
-            3 => f64::NAN,
-            11 => f64::INFINITY,
-            29 => f64::NEG_INFINITY,
-            _ => rng.uniform(-2.0, 2.0),
+            3 => Real::NAN,
+            11 => Real::INFINITY,
+            29 => Real::NEG_INFINITY,
+            _ => rng.uniform(-2.0, 2.0) as Real,
         };
         let y = filter.update(x);
         if x.is_finite() {
@@ -280,7 +337,7 @@ fn check_bad_samples_are_skipped<F: Filter + Clone>(mut filter: F) {
         assert_eq!(y, expected, "sample {k}");
     }
     assert_eq!(filter.health().rejected, bad);
-    filter.reset(f64::NAN); // ignored
+    filter.reset(Real::NAN); // ignored
     assert!(filter.output().is_finite());
     filter.reset(1.5);
     assert_eq!(filter.health().rejected, 0);
@@ -297,11 +354,13 @@ fn non_finite_samples_hold_the_output() {
 
 #[test]
 fn reset_gives_the_steady_state_of_a_constant_input() {
-    fn steady<F: Filter>(mut f: F, x0: f64, expected: f64) {
+    fn steady<F: Filter>(mut f: F, x0: Real, expected: f64) {
         f.reset(x0);
-        assert!((f.output() - expected).abs() < 1e-12);
+        let y = f64::from(f.output());
+        assert!((y - expected).abs() < STEADY_OUTPUT, "{y} vs {expected}");
         for _ in 0..100 {
-            assert!((f.update(x0) - expected).abs() < 1e-12);
+            let y = f64::from(f.update(x0));
+            assert!((y - expected).abs() < STEADY_OUTPUT, "{y} vs {expected}");
         }
     }
     steady(LowPass::new(0.2, DT_S).unwrap(), 4.0, 4.0);
@@ -314,9 +373,9 @@ fn reset_gives_the_steady_state_of_a_constant_input() {
 #[test]
 fn invalid_parameters_are_refused() {
     assert!(LowPass::new(-0.1, DT_S).is_err());
-    assert!(LowPass::new(f64::NAN, DT_S).is_err());
+    assert!(LowPass::new(Real::NAN, DT_S).is_err());
     assert!(LowPass::new(0.1, 0.0).is_err());
-    assert!(Washout::new(0.1, f64::INFINITY).is_err());
+    assert!(Washout::new(0.1, Real::INFINITY).is_err());
     assert!(Notch::new(50.0, DT_S).is_err()); // at Nyquist
     assert!(Notch::new(0.0, DT_S).is_err());
     assert!(Notch::with_damping(6.5, 0.0, DT_S).is_err());
@@ -330,13 +389,13 @@ fn invalid_parameters_are_refused() {
     );
 }
 
-fn any_sample() -> impl Strategy<Value = f64> {
+fn any_sample() -> impl Strategy<Value = Real> {
     prop_oneof![
-        4 => -1e3..1e3f64,
-        1 => Just(f64::NAN),
-        1 => Just(f64::INFINITY),
-        1 => Just(f64::NEG_INFINITY),
-        1 => prop_oneof![Just(f64::MAX), Just(-f64::MAX), Just(1e300), Just(-1e300)],
+        4 => -1e3..1e3 as Real,
+        1 => Just(Real::NAN),
+        1 => Just(Real::INFINITY),
+        1 => Just(Real::NEG_INFINITY),
+        1 => prop_oneof![Just(Real::MAX), Just(-Real::MAX), Just(HUGE), Just(-HUGE)],
     ]
 }
 

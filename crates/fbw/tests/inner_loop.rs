@@ -1,6 +1,14 @@
 //! The inner loop on a synthetic quad tilt-rotor: random and non-finite sensor and pilot
 //! inputs never give non-finite or out-of-limit commands (property test), and a roll-rate
 //! request produces a roll moment of the right sign.
+//!
+//! The loop runs in the crate's [`Real`]; the closed forms are evaluated in `f64` from the
+//! values it was given, and its outputs compared as `f64`.
+#![allow(clippy::useless_conversion)] // `f64::from(Real)` converts in the f32 build
+
+mod common;
+
+use common::real;
 use fbw::attitude_level::AttitudeLevelParams;
 use fbw::effectiveness::{
     ActuatorVector, EngineModel, SurfaceModel, VehicleModel, ACTUATORS, MAX_ENGINES, MAX_SURFACES,
@@ -10,13 +18,27 @@ use fbw::inner_loop::{
     AllocationParams, DampingParams, InnerLoop, InnerLoopInput, InnerLoopParams, InnerMode,
     SurfaceScheduleParams,
 };
+use fbw::math::consts::FRAC_PI_2;
 use fbw::rate_level::RateLevelParams;
 use fbw::reference_model::ReferenceModelParams;
+use fbw::Real;
 use nalgebra::{Matrix3, Vector3};
 use proptest::prelude::*;
 
+// Bounds of the closed-form checks of the requested moments [N·m, relative beyond 1 N·m].
+#[cfg(not(feature = "f32"))]
+const WEATHERCOCK_MOMENT: f64 = 1e-9;
+/// Single-precision rounding of the two requests (8.4e-8 seen).
+#[cfg(feature = "f32")]
+const WEATHERCOCK_MOMENT: f64 = 1e-6;
+#[cfg(not(feature = "f32"))]
+const CROSS_DAMPING_MOMENT: f64 = 1e-9;
+/// Single-precision rounding of the two requests (3.2e-8 seen).
+#[cfg(feature = "f32")]
+const CROSS_DAMPING_MOMENT: f64 = 1e-6;
+
 fn params() -> InnerLoopParams {
-    let engine = |x: f64, y: f64, spin: f64| EngineModel {
+    let engine = |x: Real, y: Real, spin: Real| EngineModel {
         pivot_b_m: Vector3::new(x, y, -0.05),
         pylon_b_m: Vector3::new(0.1, 0.0, 0.0),
         tilt_axis_b: Vector3::y(),
@@ -28,7 +50,7 @@ fn params() -> InnerLoopParams {
         spin_sign: spin,
         speed_min_revps: 9.0,
         speed_max_revps: 95.0,
-        speed_rate_revps2: f64::INFINITY,
+        speed_rate_revps2: Real::INFINITY,
         tilt_min_rad: -0.09,
         tilt_max_rad: 1.66,
         tilt_rate_radps: 0.52,
@@ -118,7 +140,7 @@ fn hover_actuators() -> ActuatorVector {
     let mut u = ActuatorVector::zeros();
     for i in 0..4 {
         u[i] = 60.0;
-        u[TILT_OFFSET + i] = core::f64::consts::FRAC_PI_2;
+        u[TILT_OFFSET + i] = FRAC_PI_2;
     }
     u
 }
@@ -130,10 +152,10 @@ fn input(mode: InnerMode) -> InnerLoopInput {
         omega_b_radps: Vector3::zeros(),
         attitude_rad: [0.0; 2],
         airspeed_mps: 0.0,
-        alpha_rad: f64::NAN,
+        alpha_rad: Real::NAN,
         force_request_n: [0.0, -100.0],
-        preferred_tilt_rad: [core::f64::consts::FRAC_PI_2; MAX_ENGINES],
-        preferred_speed_revps: [f64::NAN; MAX_ENGINES],
+        preferred_tilt_rad: [FRAC_PI_2; MAX_ENGINES],
+        preferred_speed_revps: [Real::NAN; MAX_ENGINES],
         failed: [false; ACTUATORS],
         excitation_nm: [0.0; 3],
         lateral_specific_force_mps2: 0.0,
@@ -193,7 +215,7 @@ fn a_roll_rate_command_asks_for_and_gets_a_positive_roll_moment() {
 fn the_sideslip_estimate_follows_a_flat_skid_and_its_weathercock_moment_is_cancelled() {
     // Wings level, no side force, α = 0, a steady yaw rate r: β̇ = −r − λβ, so
     // β(t) = −(r/λ)(1 − e^{−λt}), the closed form the estimate must follow.
-    let (dt, r, v, lambda) = (0.01, 0.2, 25.0, 0.05);
+    let (dt, r, v, lambda): (Real, Real, Real, f64) = (0.01, 0.2, 25.0, 0.05);
     let p = params();
     let mut off = p;
     off.damping.yaw_stiffness_per_rad = 0.0;
@@ -210,27 +232,28 @@ fn the_sideslip_estimate_follows_a_flat_skid_and_its_weathercock_moment_is_cance
     for k in 1..=200 {
         let out = lp.step(&i);
         let out_off = lp_off.step(&i);
-        let t = k as f64 * dt;
-        let exact = -(r / lambda) * (1.0 - (-lambda * t).exp());
+        let t = k as f64 * f64::from(dt);
+        let exact = -(f64::from(r) / lambda) * (1.0 - (-lambda * t).exp());
+        let estimate = f64::from(out.sideslip_est_rad);
         assert!(
-            (out.sideslip_est_rad - exact).abs() < 1e-3 * exact.abs(),
-            "t {t}: {} vs {exact}",
-            out.sideslip_est_rad
+            (estimate - exact).abs() < 1e-3 * exact.abs(),
+            "t {t}: {estimate} vs {exact}"
         );
         // The request differs by the weathercock moment ½ρV²S b c_nβ β̂ taken away
         // (a fraction k_d of it), as long as the inputs are the same.
         if k == 1 {
+            let f = |x: Real| f64::from(x);
             let q_s_b = 0.5
-                * p.vehicle.density_kgpm3
-                * v
-                * v
-                * p.vehicle.reference_area_m2
-                * p.vehicle.span_m;
-            let n_beta = q_s_b * p.damping.yaw_stiffness_per_rad * out.sideslip_est_rad;
-            let expected = -p.damping.fraction * n_beta;
-            let got = out.request[2] - out_off.request[2];
+                * f(p.vehicle.density_kgpm3)
+                * f(v)
+                * f(v)
+                * f(p.vehicle.reference_area_m2)
+                * f(p.vehicle.span_m);
+            let n_beta = q_s_b * f(p.damping.yaw_stiffness_per_rad) * estimate;
+            let expected = -f(p.damping.fraction) * n_beta;
+            let got = f(out.request[2]) - f(out_off.request[2]);
             assert!(
-                (got - expected).abs() < 1e-9 * (1.0 + expected.abs()),
+                (got - expected).abs() < WEATHERCOCK_MOMENT * (1.0 + expected.abs()),
                 "{got} vs {expected}"
             );
         }
@@ -246,7 +269,7 @@ fn the_sideslip_estimate_follows_a_flat_skid_and_its_weathercock_moment_is_cance
 fn the_cross_rate_damping_is_cancelled_with_the_direct_terms() {
     // A steady yaw rate at 25 m/s: the roll request differs from that of a vehicle
     // without c_lr by k_d ¼ρVS b² c_lr r (and the yaw request by the c_np p of a roll rate).
-    let (dt, v) = (0.01, 25.0);
+    let (dt, v): (Real, Real) = (0.01, 25.0);
     let p = params();
     let mut off = p;
     off.damping.cross_coefficients = [0.0, 0.0];
@@ -272,12 +295,13 @@ fn the_cross_rate_damping_is_cancelled_with_the_direct_terms() {
             l.reset(&hover_actuators(), &omega, [0.0; 2], v, 0.0);
         }
         let (out, out_off) = (lp.step(&i), lp_off.step(&i));
-        let q_v = 0.25 * p.vehicle.density_kgpm3 * v * p.vehicle.reference_area_m2;
-        let rate = if axis == 0 { omega[2] } else { omega[0] };
-        let expected = -p.damping.fraction * q_v * p.vehicle.span_m.powi(2) * c * rate;
-        let got = out.request[axis] - out_off.request[axis];
+        let f = |x: Real| f64::from(x);
+        let q_v = 0.25 * f(p.vehicle.density_kgpm3) * f(v) * f(p.vehicle.reference_area_m2);
+        let rate = f(if axis == 0 { omega[2] } else { omega[0] });
+        let expected = -f(p.damping.fraction) * q_v * f(p.vehicle.span_m).powi(2) * f(c) * rate;
+        let got = f(out.request[axis]) - f(out_off.request[axis]);
         assert!(
-            (got - expected).abs() < 1e-9 * (1.0 + expected.abs()),
+            (got - expected).abs() < CROSS_DAMPING_MOMENT * (1.0 + expected.abs()),
             "axis {axis}: {got} vs {expected}"
         );
         assert!(expected.abs() > 0.01);
@@ -288,12 +312,13 @@ fn the_cross_rate_damping_is_cancelled_with_the_direct_terms() {
 fn rate_mode_adds_the_steady_turn_rate_of_the_commanded_bank_above_the_coordination_speed() {
     // A bank Φ held at 25 m/s, no stick: the yaw-rate reference settles on
     // k g sin Φ cos Θ / V (METHODS §3.3); at 10 m/s, below the coordination speed, on 0.
-    let (dt, bank, pitch): (f64, f64, f64) = (0.01, 0.3, 0.05);
+    let (dt, bank, pitch): (Real, Real, Real) = (0.01, 0.3, 0.05);
+    let (bank_f, pitch_f) = (f64::from(bank), f64::from(pitch));
     let mut p = params();
     p.rate_turn_coordination = 0.8;
     p.rate_turn_coordination_bank_s = 2.0;
     for (v, expected) in [
-        (25.0, 0.8 * 9.80665 * bank.sin() * pitch.cos() / 25.0),
+        (25.0, 0.8 * 9.80665 * bank_f.sin() * pitch_f.cos() / 25.0),
         (10.0, 0.0),
     ] {
         let mut lp = InnerLoop::new(p, dt).unwrap();
@@ -303,7 +328,7 @@ fn rate_mode_adds_the_steady_turn_rate_of_the_commanded_bank_above_the_coordinat
         i.attitude_rad = [bank, pitch];
         let mut r_ref = f64::NAN;
         for _ in 0..200 {
-            r_ref = lp.step(&i).rate.rate_ref_radps[2];
+            r_ref = f64::from(lp.step(&i).rate.rate_ref_radps[2]);
         }
         assert!(
             (r_ref - expected).abs() < 1e-6,
@@ -322,12 +347,12 @@ fn rate_mode_adds_the_steady_turn_rate_of_the_commanded_bank_above_the_coordinat
     let steps = 400;
     let mut r_ref = f64::NAN;
     for _ in 0..steps {
-        r_ref = lp.step(&i).rate.rate_ref_radps[2];
+        r_ref = f64::from(lp.step(&i).rate.rate_ref_radps[2]);
     }
-    let tau = p.rate_turn_coordination_bank_s;
-    let bank_k = bank * (1.0 - (1.0 - dt / tau).powi(steps));
+    let tau = f64::from(p.rate_turn_coordination_bank_s);
+    let bank_k = bank_f * (1.0 - (1.0 - f64::from(dt) / tau).powi(steps));
     let expected = 0.8 * 9.80665 * bank_k.sin() / 25.0;
-    let full = 0.8 * 9.80665 * bank.sin() / 25.0;
+    let full = 0.8 * 9.80665 * bank_f.sin() / 25.0;
     // (the yaw reference model lags the slowly rising command by about 2ζ/ω_n = 0.1 s)
     assert!(
         (r_ref - expected).abs() < 0.01 * full,
@@ -336,9 +361,9 @@ fn rate_mode_adds_the_steady_turn_rate_of_the_commanded_bank_above_the_coordinat
     assert!(expected < 0.9 * full);
 }
 
-fn maybe_nan(x: f64, nan: bool) -> f64 {
+fn maybe_nan(x: Real, nan: bool) -> Real {
     if nan {
-        f64::NAN
+        Real::NAN
     } else {
         x
     }
@@ -349,9 +374,9 @@ proptest! {
     #[test]
     fn any_inputs_give_finite_commands_within_the_limits(
         steps in prop::collection::vec(
-            (prop::array::uniform3(-50.0..50.0f64), prop::array::uniform3(-20.0..20.0f64),
-             prop::array::uniform2(-4.0..4.0f64), -10.0..100.0f64, any::<u16>(), any::<bool>(),
-             -1000.0..1000.0f64, any::<u8>()),
+            (prop::array::uniform3(real(-50.0, 50.0)), prop::array::uniform3(real(-20.0, 20.0)),
+             prop::array::uniform2(real(-4.0, 4.0)), real(-10.0, 100.0), any::<u16>(), any::<bool>(),
+             real(-1000.0, 1000.0), any::<u8>()),
             1..25),
     ) {
         let mut p = params();
@@ -370,12 +395,12 @@ proptest! {
             i.alpha_rad = maybe_nan(att[1] * 0.3, m(14));
             i.force_request_n = [maybe_nan(0.0, m(9)), maybe_nan(fz, m(10))];
             if m(11) {
-                i.preferred_tilt_rad = [f64::NAN; MAX_ENGINES];
+                i.preferred_tilt_rad = [Real::NAN; MAX_ENGINES];
             }
-            if m(12) { i.omega_b_radps[0] = f64::INFINITY; }
-            if m(13) { i.airspeed_mps = f64::NEG_INFINITY; }
-            i.excitation_nm = [maybe_nan(fz, m(15)), if m(9) { f64::INFINITY } else { 0.0 }, cmd[2] * 100.0];
-            i.lateral_specific_force_mps2 = if m(1) && m(2) { f64::NAN } else { 0.01 * fz };
+            if m(12) { i.omega_b_radps[0] = Real::INFINITY; }
+            if m(13) { i.airspeed_mps = Real::NEG_INFINITY; }
+            i.excitation_nm = [maybe_nan(fz, m(15)), if m(9) { Real::INFINITY } else { 0.0 }, cmd[2] * 100.0];
+            i.lateral_specific_force_mps2 = if m(1) && m(2) { Real::NAN } else { 0.01 * fz };
             i.failed[(failed as usize) % ACTUATORS] = failed % 3 == 0;
             if failed % 5 == 0 { i.failed[SURFACE_OFFSET] = true; }
             let out = lp.step(&i);

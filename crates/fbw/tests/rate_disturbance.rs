@@ -7,15 +7,21 @@
 //! - PI, no observer: against a ramp `d = ḋ t` the error tends to `ḋ/K_i`;
 //! - PI and the observer: no steady error against the ramp;
 //! - the observer's estimate converges to the disturbance, and stays while held.
+//!
+//! The plant is integrated and the closed forms evaluated in `f64` in either build; the
+//! level runs in the crate's [`Real`].
+#![allow(clippy::useless_conversion)] // `f64::from(Real)` converts in the f32 build
+
 use fbw::rate_level::{RateLevel, RateLevelParams};
 use fbw::reference_model::ReferenceModelParams;
+use fbw::Real;
 use nalgebra::{Matrix3, Vector3};
 
-const DT_S: f64 = 0.01;
-const LAG_S: f64 = 0.05;
-const KP: f64 = 8.0;
+const DT_S: Real = 0.01;
+const LAG_S: Real = 0.05;
+const KP: Real = 8.0;
 
-fn level(ki: f64, bandwidth_radps: f64) -> RateLevel {
+fn level(ki: Real, bandwidth_radps: Real) -> RateLevel {
     let reference = ReferenceModelParams {
         natural_frequency_radps: 20.0,
         damping_ratio: 1.0,
@@ -43,16 +49,20 @@ fn fly(level: &mut RateLevel, seconds: f64, d: impl Fn(f64) -> f64) -> (f64, f64
     let (mut w, mut a) = (0.0_f64, 0.0_f64);
     let mut estimate = 0.0;
     let sub = 100;
-    let h = DT_S / sub as f64;
-    let steps = (seconds / DT_S).round() as usize;
+    let h = f64::from(DT_S) / sub as f64;
+    let steps = (seconds / f64::from(DT_S)).round() as usize;
     for k in 0..steps {
-        let out = level.update(&Vector3::zeros(), &Vector3::new(w, 0.0, 0.0), &[false; 3]);
-        estimate = out.disturbance_radps2[0];
-        let alpha = out.accel_cmd_radps2[0];
+        let out = level.update(
+            &Vector3::zeros(),
+            &Vector3::new(w as Real, 0.0, 0.0),
+            &[false; 3],
+        );
+        estimate = f64::from(out.disturbance_radps2[0]);
+        let alpha = f64::from(out.accel_cmd_radps2[0]);
         for j in 0..sub {
             let t = (k * sub + j) as f64 * h;
             // Exact over the sub-step for the lag; midpoint for the rate.
-            let a_next = alpha + (a - alpha) * (-h / LAG_S).exp();
+            let a_next = alpha + (a - alpha) * (-h / f64::from(LAG_S)).exp();
             w += h * (0.5 * (a + a_next) + d(t + 0.5 * h));
             a = a_next;
         }
@@ -63,12 +73,13 @@ fn fly(level: &mut RateLevel, seconds: f64, d: impl Fn(f64) -> f64) -> (f64, f64
 #[test]
 fn proportional_only_leaves_the_closed_form_error_against_a_constant_disturbance() {
     let d = 0.8;
+    let kp = f64::from(KP);
     let (e, _) = fly(&mut level(0.0, 0.0), 10.0, |_| d);
     // ω̇ = −K_p ω + d at rest: ω = d/K_p, the error −ω.
     assert!(
-        (e + d / KP).abs() < 1e-3 * d / KP,
+        (e + d / kp).abs() < 1e-3 * d / kp,
         "error {e}, closed form {}",
-        -d / KP
+        -d / kp
     );
 }
 
@@ -77,7 +88,7 @@ fn the_observer_removes_the_error_against_a_constant_disturbance() {
     let d = 0.8;
     let mut l = level(0.0, 3.0);
     let (e, estimate) = fly(&mut l, 10.0, |_| d);
-    assert!(e.abs() < 1e-4 * d / KP, "error {e}");
+    assert!(e.abs() < 1e-4 * d / f64::from(KP), "error {e}");
     // The estimate is the disturbance, as an acceleration of the axis.
     assert!((estimate - d).abs() < 1e-3 * d, "estimate {estimate}");
 }
@@ -85,7 +96,7 @@ fn the_observer_removes_the_error_against_a_constant_disturbance() {
 #[test]
 fn a_ramp_disturbance_leaves_rate_over_ki_with_pi_and_nothing_with_the_observer() {
     let (ki, slope) = (20.0, 0.5);
-    let (e_pi, _) = fly(&mut level(ki, 0.0), 20.0, |t| slope * t);
+    let (e_pi, _) = fly(&mut level(ki as Real, 0.0), 20.0, |t| slope * t);
     // Type-1 loop against a ramp: the integral of the error grows with the ramp, the
     // error itself tends to −ḋ/K_i.
     assert!(
@@ -93,7 +104,7 @@ fn a_ramp_disturbance_leaves_rate_over_ki_with_pi_and_nothing_with_the_observer(
         "PI error {e_pi}, closed form {}",
         -slope / ki
     );
-    let (e_dob, _) = fly(&mut level(ki, 3.0), 20.0, |t| slope * t);
+    let (e_dob, _) = fly(&mut level(ki as Real, 3.0), 20.0, |t| slope * t);
     assert!(e_dob.abs() < 0.01 * slope / ki, "observer error {e_dob}");
 }
 
@@ -103,7 +114,7 @@ fn an_invalid_rate_clears_the_estimate() {
     let _ = fly(&mut l, 3.0, |_| 0.8);
     let out = l.update(
         &Vector3::zeros(),
-        &Vector3::new(f64::NAN, 0.0, 0.0),
+        &Vector3::new(Real::NAN, 0.0, 0.0),
         &[false; 3],
     );
     assert_eq!(out.disturbance_radps2[0], 0.0);

@@ -2,16 +2,44 @@
 //! exact measurements of a known motion, the schedule interpolates linearly, the
 //! incremental inversion asks for `m Δa` more force, the propellers' body-z band and the
 //! pitch correction's limits hold, and arbitrary inputs give finite outputs.
+//!
+//! The level runs in the crate's [`Real`]; the closed forms are evaluated in `f64` from
+//! the values the level was given, and its outputs compared as `f64`.
+#![allow(clippy::useless_conversion)] // `f64::from(Real)` converts in the f32 build
+mod common;
+
+use common::HUGE;
 use fbw::effectiveness::MAX_ENGINES;
 use fbw::velocity_level::{
     SchedulePoint, TransitionSchedule, VelocityLevel, VelocityLevelInput, VelocityLevelParams,
 };
+use fbw::Real;
 use nalgebra::Vector3;
 use proptest::prelude::*;
 
-const G: f64 = 9.806_65;
+const G: Real = 9.806_65;
 
-fn point(v: f64, tilt: f64, pitch: f64, z: f64, share: f64) -> SchedulePoint {
+// Bounds of the closed-form checks where the f32 build needs looser ones.
+#[cfg(not(feature = "f32"))]
+mod bound {
+    pub const ON_THE_FLOOR: f64 = 1e-9;
+    pub const BANDED_REQUEST: f64 = 1e-9;
+    pub const AT_A_LIMIT: f64 = 1e-12;
+}
+#[cfg(feature = "f32")]
+mod bound {
+    // Single-precision rounding (ε = 1.2e-7); the worst error seen in brackets.
+    /// The level forms the floor `−r |Z|` in f32, the test in f64 (3.0e-8 on 2 N).
+    pub const ON_THE_FLOOR: f64 = 1e-6;
+    /// The band's 2 s low-pass: `1 − e^(−Δt/τ)` = 0.005 carries f32's rounding of 1 as
+    /// 1.2e-5 of itself, and the centre's error grows with it (5.2e-4 N of ~300 N by step 100).
+    pub const BANDED_REQUEST: f64 = 2e-3;
+    /// A correction held at its limit is the limit in f32, 0.14 or 0.2 rounded (3.0e-9).
+    pub const AT_A_LIMIT: f64 = 1e-7;
+}
+use bound::*;
+
+fn point(v: Real, tilt: Real, pitch: Real, z: Real, share: Real) -> SchedulePoint {
     SchedulePoint {
         airspeed_mps: v,
         tilt_rad: tilt,
@@ -60,12 +88,17 @@ fn params() -> VelocityLevelParams {
     }
 }
 
-fn level_input(pitot: f64, baro: f64, f_b: Vector3<f64>, force: [f64; 2]) -> VelocityLevelInput {
+fn level_input(
+    pitot: Real,
+    baro: Real,
+    f_b: Vector3<Real>,
+    force: [Real; 2],
+) -> VelocityLevelInput {
     VelocityLevelInput {
         airspeed_cmd_mps: 10.0,
         climb_cmd_mps: 0.0,
         pitot_mps: pitot,
-        ground_speed_mps: f64::NAN,
+        ground_speed_mps: Real::NAN,
         baro_altitude_m: baro,
         specific_force_b_mps2: f_b,
         attitude_rad: [0.0, 0.0],
@@ -78,11 +111,16 @@ fn level_input(pitot: f64, baro: f64, f_b: Vector3<f64>, force: [f64; 2]) -> Vel
 fn the_schedule_interpolates_linearly_and_clamps_at_its_ends() {
     let s = params().schedule;
     let m = s.at(10.0);
-    assert!((m.tilt_rad - 1.0).abs() < 1e-12 && (m.force_z_n + 210.0).abs() < 1e-12);
-    assert!((m.speed_revps[3] - 10.0).abs() < 1e-12);
+    let (tilt, force_z) = (f64::from(m.tilt_rad), f64::from(m.force_z_n));
+    assert!(
+        (tilt - 1.0).abs() < 1e-12 && (force_z + 210.0).abs() < 1e-12,
+        "tilt {tilt}, force {force_z}"
+    );
+    let speed = f64::from(m.speed_revps[3]);
+    assert!((speed - 10.0).abs() < 1e-12, "speed {speed}");
     assert_eq!(s.at(-3.0).tilt_rad, 1.5);
     assert_eq!(s.at(40.0).tilt_rad, 0.0);
-    assert_eq!(s.at(f64::NAN).tilt_rad, 1.5);
+    assert_eq!(s.at(Real::NAN).tilt_rad, 1.5);
     assert!(TransitionSchedule::new(&[
         point(5.0, 0.0, 0.0, 0.0, 0.0),
         point(5.0, 0.0, 0.0, 0.0, 0.0)
@@ -94,32 +132,32 @@ fn the_schedule_interpolates_linearly_and_clamps_at_its_ends() {
 fn the_observers_converge_to_a_known_accelerating_climb() {
     // Truth: V(t) = 6 + 0.5 t, h(t) = 50 + 0.3 t² / 2 (up), level attitude, accelerometer
     // bias 0.05 m/s² on x and −0.04 m/s² on z (specific force = a − g + bias).
-    let dt = 0.01;
+    let dt: Real = 0.01;
     let mut vl = VelocityLevel::new(params(), dt).unwrap();
     vl.reset(6.0, 50.0, [0.0, 0.0], [0.0, -382.0]);
     let mut out = None;
     for k in 1..=3000 {
-        let t = k as f64 * dt;
+        let t = k as f64 * f64::from(dt);
         let f_b = Vector3::new(0.5 + 0.05, 0.0, -(0.3 + G) - 0.04);
         let o = vl.step(&level_input(
-            6.0 + 0.5 * t,
-            50.0 + 0.15 * t * t,
+            (6.0 + 0.5 * t) as Real,
+            (50.0 + 0.15 * t * t) as Real,
             f_b,
             [0.0, -382.0],
         ));
         out = Some((t, o));
     }
     let (t, o) = out.unwrap();
-    assert!(
-        (o.airspeed_mps - (6.0 + 0.5 * t)).abs() < 0.01,
-        "V̂ {}",
-        o.airspeed_mps
+    let (airspeed, climb, altitude) = (
+        f64::from(o.airspeed_mps),
+        f64::from(o.climb_mps),
+        f64::from(o.altitude_m),
     );
-    assert!((o.climb_mps - 0.3 * t).abs() < 0.01, "ḣ {}", o.climb_mps);
+    assert!((airspeed - (6.0 + 0.5 * t)).abs() < 0.01, "V̂ {airspeed}");
+    assert!((climb - 0.3 * t).abs() < 0.01, "ḣ {climb}");
     assert!(
-        (o.altitude_m - (50.0 + 0.15 * t * t)).abs() < 0.01,
-        "ĥ {}",
-        o.altitude_m
+        (altitude - (50.0 + 0.15 * t * t)).abs() < 0.01,
+        "ĥ {altitude}"
     );
 }
 
@@ -139,16 +177,18 @@ fn the_inversion_asks_for_the_mass_times_the_missing_acceleration() {
     input.airspeed_cmd_mps = 0.0;
     input.ground_speed_mps = 0.0;
     let o = vl.step(&input);
-    assert!((o.force_request_n[0]).abs() < 1e-9 && (o.force_request_n[1] - hover[1]).abs() < 1e-9);
+    let request = o.force_request_n.map(f64::from);
+    assert!(
+        request[0].abs() < 1e-9 && (request[1] - f64::from(hover[1])).abs() < 1e-9,
+        "request {request:?}, hover {hover:?}"
+    );
     input.airspeed_cmd_mps = 10.0;
     let o = vl.step(&input);
-    let expected = p.mass_kg * o.accel_cmd_mps2[0];
+    let mass = f64::from(p.mass_kg);
+    let expected = mass * f64::from(o.accel_cmd_mps2[0]);
     assert!(o.accel_cmd_mps2[0] > 0.0);
-    assert!(
-        (o.force_request_n[0] - expected).abs() < 1e-9 * p.mass_kg,
-        "{} vs {expected}",
-        o.force_request_n[0]
-    );
+    let x = f64::from(o.force_request_n[0]);
+    assert!((x - expected).abs() < 1e-9 * mass, "{x} vs {expected}");
 }
 
 #[test]
@@ -160,27 +200,30 @@ fn a_braking_request_beyond_the_backward_force_goes_to_the_nose_up_brake() {
     let dt = 0.01;
     let p = params();
     let mut vl = VelocityLevel::new(p, dt).unwrap();
-    let z = -40.0;
+    let z: Real = -40.0;
     vl.reset(20.0, 50.0, [0.0, 0.1], [0.0, z]);
     let f_b = Vector3::new(0.0, 0.0, z / p.mass_kg);
     let mut input = level_input(20.0, 50.0, f_b, [0.0, z]);
     input.airspeed_cmd_mps = 5.0;
-    let floor = -p.backward_force_ratio * z.abs();
-    let mut last_correction = f64::NAN;
+    let floor = -f64::from(p.backward_force_ratio) * f64::from(z).abs();
+    let mut last_correction = Real::NAN;
     for k in 0..300 {
         let o = vl.step(&input);
+        let x = f64::from(o.force_request_n[0]);
         assert!(
-            o.force_request_n[0] >= floor - 1e-12,
-            "step {k}: X request {} below the floor {floor}",
-            o.force_request_n[0]
+            x >= floor - 1e-12,
+            "step {k}: X request {x} below the floor {floor}"
         );
         // The allocator meets the floor, not the raw request; the propellers' z force
         // (so the floor) stays.
         input.requested_force_n = o.force_request_n;
         input.achieved_force_n = [o.force_request_n[0], z];
         last_correction = o.pitch_correction_rad;
-        if o.accel_cmd_mps2[0] * p.mass_kg < 2.0 * floor {
-            assert!(o.force_request_n[0] <= floor + 1e-9);
+        if f64::from(o.accel_cmd_mps2[0]) * f64::from(p.mass_kg) < 2.0 * floor {
+            assert!(
+                x <= floor + ON_THE_FLOOR,
+                "step {k}: X request {x}, floor {floor}"
+            );
         }
     }
     // The deceleration asked for is m × 0.5 m/s² ≈ 19.5 N beyond the floor's 2 N: the
@@ -204,10 +247,14 @@ fn commands_outside_the_envelope_are_limited_and_reported() {
     for _ in 0..2000 {
         o = vl.step(&input);
     }
-    assert!(o.climb_ref_mps <= 6.0 + 1e-12, "{}", o.climb_ref_mps);
+    assert!(
+        f64::from(o.climb_ref_mps) <= 6.0 + 1e-12,
+        "{}",
+        o.climb_ref_mps
+    );
     // The airspeed reference leads the (still zero) airspeed by at most its lead …
     assert!(
-        o.airspeed_ref_mps <= p.airspeed_ref_lead_mps + 1e-9,
+        f64::from(o.airspeed_ref_mps) <= f64::from(p.airspeed_ref_lead_mps) + 1e-9,
         "{}",
         o.airspeed_ref_mps
     );
@@ -219,7 +266,7 @@ fn commands_outside_the_envelope_are_limited_and_reported() {
         o = vl.step(&input);
     }
     assert!(
-        (o.airspeed_ref_mps - (30.0 - p.airspeed_ref_lead_mps)).abs() < 0.01,
+        (f64::from(o.airspeed_ref_mps) - (30.0 - f64::from(p.airspeed_ref_lead_mps))).abs() < 0.01,
         "{}",
         o.airspeed_ref_mps
     );
@@ -263,23 +310,23 @@ fn an_updraft_beyond_the_band_is_not_asked_of_the_propellers_at_once() {
     }
     let mut input = level_input(26.0, 50.0, Vector3::new(0.0, 0.0, -(G + 6.0)), [0.0, 0.0]);
     input.airspeed_cmd_mps = 26.0;
-    let band = 0.3 * pb.mass_kg * G;
-    let k = 1.0 - (-dt / 2.0f64).exp();
+    let band = 0.3 * f64::from(pb.mass_kg) * f64::from(G);
+    let k = 1.0 - (-f64::from(dt) / 2.0f64).exp();
     let mut centre = 0.0;
     let mut widest = 0.0f64;
     for step in 0..100 {
         let (b, f) = (banded.step(&input), free.step(&input));
-        let raw = f.force_request_n[1];
+        let raw = f64::from(f.force_request_n[1]);
         centre += k * (raw - centre);
         let expected = centre + (raw - centre).clamp(-band, band);
+        let banded_z = f64::from(b.force_request_n[1]);
         assert!(
-            (b.force_request_n[1] - expected).abs() < 1e-9,
-            "step {step}: {} vs {expected}",
-            b.force_request_n[1]
+            (banded_z - expected).abs() < BANDED_REQUEST,
+            "step {step}: {banded_z} vs {expected}"
         );
         // The wing is asked for the rest: the pitch correction sees the whole request.
         assert_eq!(b.pitch_correction_rad, f.pitch_correction_rad);
-        widest = widest.max(raw - b.force_request_n[1]);
+        widest = widest.max(raw - banded_z);
     }
     assert!(widest > 50.0, "the band never bound ({widest} N)");
     let f = free.step(&input).force_request_n[1];
@@ -297,27 +344,27 @@ fn the_pitch_correction_keeps_its_nose_up_nose_down_and_brake_limits() {
     // washout's time constant, never rising meanwhile.
     let dt = 0.01;
     let p = limited_params();
-    let run = |a_up: f64, cmd: f64, steps: usize, vl: &mut VelocityLevel| {
+    let run = |a_up: Real, cmd: Real, steps: usize, vl: &mut VelocityLevel| {
         let mut input = level_input(26.0, 50.0, Vector3::new(0.0, 0.0, -(G + a_up)), [0.0, 0.0]);
         input.airspeed_cmd_mps = cmd;
         (0..steps)
-            .map(|_| vl.step(&input).pitch_correction_rad)
-            .collect::<Vec<_>>()
+            .map(|_| f64::from(vl.step(&input).pitch_correction_rad))
+            .collect::<Vec<f64>>()
     };
     let mut vl = VelocityLevel::new(p, dt).unwrap();
     vl.reset(26.0, 50.0, [0.0, 0.06], [0.0, 0.0]);
     // A downdraft (the aircraft sinks at 2 m/s²): the request asks for lift, nose up.
     let up = run(-2.0, 26.0, 3000, &mut vl);
     assert!(
-        (up.last().unwrap() - 0.14).abs() < 1e-12,
+        (up.last().unwrap() - 0.14).abs() < AT_A_LIMIT,
         "{}",
         up.last().unwrap()
     );
-    assert!(up.iter().all(|&c| c <= 0.14 + 1e-12));
+    assert!(up.iter().all(|&c| c <= 0.14 + AT_A_LIMIT));
     // An updraft: nose down, to 0.2 rad.
     let down = run(2.0, 26.0, 3000, &mut vl);
     assert!(
-        (down.last().unwrap() + 0.2).abs() < 1e-12,
+        (down.last().unwrap() + 0.2).abs() < AT_A_LIMIT,
         "{}",
         down.last().unwrap()
     );
@@ -325,12 +372,15 @@ fn the_pitch_correction_keeps_its_nose_up_nose_down_and_brake_limits() {
     // 0.25 rad.
     let brake = run(-2.0, 5.0, 3000, &mut vl);
     let top = brake.iter().cloned().fold(f64::MIN, f64::max);
-    assert!(top > 0.14 + 0.05 && top <= 0.25 + 1e-12, "{top}");
+    assert!(top > 0.14 + 0.05 && top <= 0.25 + AT_A_LIMIT, "{top}");
     // The command back at the estimate: the deceleration ends, the correction returns.
     let back = run(-2.0, 26.0, 3000, &mut vl);
     assert!(
         back.windows(2).all(|w| w[1] <= w[0] + 1e-12),
-        "rose while returning"
+        "rose while returning (by up to {})",
+        back.windows(2)
+            .map(|w| w[1] - w[0])
+            .fold(f64::MIN, f64::max)
     );
     assert!(
         (back.last().unwrap() - 0.14).abs() < 0.01,
@@ -346,10 +396,10 @@ fn past_the_angle_of_attack_limit_the_pitch_correction_comes_down() {
     // correction falls at (α̂ − 10°)/0.5 s instead of rising to its 0.14 rad limit.
     let dt = 0.01;
     let limited = VelocityLevelParams {
-        alpha_limit_rad: 10f64.to_radians(),
+        alpha_limit_rad: Real::to_radians(10.0),
         ..params()
     };
-    let attitude = [30f64.to_radians(), 12f64.to_radians()];
+    let attitude = [Real::to_radians(30.0), Real::to_radians(12.0)];
     let mut input = level_input(26.0, 50.0, Vector3::new(0.0, 0.0, -(G - 2.0)), [0.0, 0.0]);
     input.airspeed_cmd_mps = 26.0;
     input.attitude_rad = attitude;
@@ -374,7 +424,7 @@ proptest! {
     #[test]
     fn any_inputs_give_finite_outputs(
         steps in prop::collection::vec(prop::array::uniform12(prop_oneof![
-            Just(f64::NAN), Just(f64::INFINITY), Just(-1e300), Just(1e300), -1e3..1e3f64,
+            Just(Real::NAN), Just(Real::INFINITY), Just(-HUGE), Just(HUGE), -1e3..1e3 as Real,
         ]), 1..40),
     ) {
         let mut vl = VelocityLevel::new(params(), 0.01).unwrap();

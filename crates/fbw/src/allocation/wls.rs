@@ -75,7 +75,16 @@
 //! computer"): the roles then alternate about one dual point. The iteration stops where
 //! a step changes no role or moves the dual by no more than its rounding (8 ulp of its
 //! largest entry), and wherever it stops short of the solution (there, or at the cap) the
-//! command is the last iterate or the start, whichever costs less formed directly.
+//! command is the last iterate or the start, whichever costs less formed directly, or
+//! holding every actuator (its position limited to its bounds) if that costs less still:
+//! neither of the two need (the start from the last step's dual puts actuators where
+//! that dual does). Where `ε σ_max(Ã)²` is not small (`UNRESOLVED`, from the largest
+//! diagonal entry of the last subproblem's factor; in single precision at the eVTOL's
+//! rotor weights every step, in double precision never below `σ_max ≈ 2.6e5`) the
+//! subproblem's solution `Ãᵀ w` keeps few or no digits, a converged step's command
+//! may meet the optimality conditions to them and still cost more than the hold, and
+//! the hold is taken if it costs less (both costs formed directly, in one pass). So the
+//! command never costs more than holding, to the rounding of those costs.
 //!
 //! The solve is warm-started from the last step's dual: its positions and roles with this
 //! step's bounds and columns are the start (in the checked PIL flight 894 of 1000 steps
@@ -130,6 +139,13 @@ const MULTIPLIER_TOLERANCE: Real = 1.0e-10;
 /// the double-precision flight).
 #[cfg(feature = "f32")]
 const MULTIPLIER_TOLERANCE: Real = 1.0e-6;
+
+/// The loss of precision `ε r²` (`r` the largest diagonal entry of the last subproblem's
+/// factor, about `σ_max(Ã)`) from which a converged solution is checked against holding
+/// every actuator, by the costs formed directly: `2⁻¹⁶`, 10 times below the smallest
+/// at which a single-precision solution was seen to cost more than the hold (1.6e-4, in
+/// random problems of `tests/allocation_wls.rs`). In double precision `r ≥ 2.6e5`.
+const UNRESOLVED: Real = 1.0 / 65_536.0;
 
 /// Weights and limits of the allocator (validated by [`WlsAllocator::new`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -224,8 +240,8 @@ pub enum AllocationStatus {
     /// All multipliers non-negative: the commands solve the problem (or, where a step
     /// stalls in the dual's rounding, optimal to that rounding; module header).
     Converged,
-    /// The iteration cap was reached: the commands are feasible (the last iterate, or the
-    /// start where that cost less), but not necessarily optimal.
+    /// The iteration cap was reached: the commands are feasible (the last iterate, the
+    /// start or the hold, whichever cost least), but not necessarily optimal.
     IterationCap,
     /// The subproblem or the multipliers overflowed in floating point (values near
     /// `f64::MAX`); the commands are the start, a feasible point.
@@ -382,6 +398,8 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
         let mut lower = [0.0 as Real; N];
         let mut upper = [0.0 as Real; N];
         let mut u = [0.0 as Real; N];
+        // Every actuator held at its position (limited to its bounds), always feasible.
+        let mut u_hold = [0.0 as Real; N];
         let mut pref = [0.0 as Real; N];
         let mut roles = [ActuatorRole::Free; N];
         let mut movable = [false; N];
@@ -419,6 +437,7 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
             lower[i] = lo;
             upper[i] = hi;
             let held = within(hold, lo, hi);
+            u_hold[i] = held;
             if !column_ok[i] {
                 u[i] = held;
                 roles[i] = ActuatorRole::Excluded;
@@ -484,6 +503,7 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
             upper[i] -= o[i];
             pref[i] -= o[i];
             u[i] -= o[i];
+            u_hold[i] -= o[i];
         }
 
         // Damped Newton on the dual (module header).
@@ -521,6 +541,30 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                 cost += residual[j] * residual[j];
             }
             cost
+        };
+        // Two points' costs in one pass (those of `objective`, bit for bit).
+        let objectives = |x: &[Real; N], y: &[Real; N]| {
+            let (mut rx, mut ry) = ([0.0 as Real; M], [0.0 as Real; M]);
+            for j in 0..M {
+                rx[j] = -w_v[j] * target[j];
+                ry[j] = rx[j];
+            }
+            let (mut cx, mut cy) = (0.0 as Real, 0.0 as Real);
+            for &i in moving {
+                let (a, p) = (&columns.weighted[i], columns.penalty[i]);
+                for j in 0..M {
+                    rx[j] += a[j] * x[i];
+                    ry[j] += a[j] * y[i];
+                }
+                let (dx, dy) = (x[i] - pref[i], y[i] - pref[i]);
+                cx += p * dx * dx;
+                cy += p * dy * dy;
+            }
+            for j in 0..M {
+                cx += rx[j] * rx[j];
+                cy += ry[j] * ry[j];
+            }
+            (cx, cy)
         };
         // The multiplier of actuator `i` held on a bound, and its tolerance, with the
         // free subproblem solved: the weighted request residual is then
@@ -576,6 +620,7 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
         let mut iterations: u16 = 0;
         let mut status = AllocationStatus::IterationCap;
         let mut stalled = false;
+        let mut unresolved = false;
         let mut free = [0_usize; N];
         while iterations < self.settings.max_iterations {
             iterations += 1;
@@ -636,6 +681,17 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                 }
                 dual_now = Some(dual);
                 status = AllocationStatus::Converged;
+                // `R`'s largest diagonal entry `r` is about `σ_max(Ã)` (`r² ≤ σ_max² + 1 ≤
+                // M r²`): the free actuators come from the dual as `Ãᵀ w`, which keeps
+                // about `1 / (ε r²)` of their digits (README "Flight computer": at the
+                // thrust limit in single precision, none).
+                let mut largest = 0.0 as Real;
+                for (j, r_j) in factors.last.iter().enumerate() {
+                    if r_j[j] > largest {
+                        largest = r_j[j];
+                    }
+                }
+                unresolved = !(largest * largest * Real::EPSILON < UNRESOLVED);
                 break;
             }
             // The step along `d = w_N − w_k` that maximizes the dual; whole for the first
@@ -718,11 +774,27 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
         if status != AllocationStatus::Converged || stalled {
             // Stopped before the optimum (the cap, or a stall the dual's rounding makes):
             // the last iterate, feasible, or the start if that costs less, both costs
-            // formed directly; after an overflow, the start.
-            let last_is_better =
-                status != AllocationStatus::Degenerate && objective(&u) < objective(&start.0);
-            if !last_is_better {
+            // formed directly; after an overflow, the start. Then the hold instead if it
+            // costs less still: neither the start from the last step's dual nor, where the
+            // precision does not resolve the dual, the last iterate need cost less.
+            if status == AllocationStatus::Degenerate {
                 (u, side) = start;
+            } else {
+                let (mut cost, first) = objectives(&u, &start.0);
+                if !(cost < first) {
+                    (u, side, cost) = (start.0, start.1, first);
+                }
+                if objective(&u_hold) < cost {
+                    (u, side) = (u_hold, [0; N]);
+                }
+            }
+        } else if unresolved {
+            // Converged where the subproblem's solution may have no digits left (its
+            // conditions met by a point that costs more than holding): the hold if it
+            // costs less, formed directly.
+            let (hold, solved) = objectives(&u_hold, &u);
+            if hold < solved {
+                (u, side) = (u_hold, [0; N]);
             }
         }
         self.last_dual = match (status, dual_now) {

@@ -1,8 +1,38 @@
-//! Test helpers: a seeded random stream and a steady-state sine response measurement.
+//! Test helpers: a seeded random stream, a steady-state sine response measurement, and
+//! the garbage values of the property tests in the crate's scalar type [`Real`].
+//!
+//! The helpers compute in `f64` whatever the build; values enter the crate as [`Real`]
+//! and its outputs come back as `f64`, the type every reference number is formed in.
 #![allow(dead_code)]
+#![allow(clippy::useless_conversion)] // `f64::from(Real)` converts in the f32 build
 
 use fbw::filters::Filter;
+use fbw::Real;
 use std::f64::consts::PI;
+
+/// A huge finite sample: squaring it overflows (1e300 overflows `f32` itself, so the
+/// single-precision build takes 1e30, whose square overflows `f32` as 1e300's does `f64`).
+#[cfg(not(feature = "f32"))]
+pub const HUGE: Real = 1e300;
+/// A huge finite sample (see the `f64` build's): 1e30, whose square overflows `f32`.
+#[cfg(feature = "f32")]
+pub const HUGE: Real = 1e30;
+
+/// A tiny positive normal sample: 1e-300 in the `f64` build, 1e-30 in the `f32` build
+/// (1e-300 would be 0 in `f32`).
+#[cfg(not(feature = "f32"))]
+pub const TINY: Real = 1e-300;
+/// A tiny positive normal sample (see the `f64` build's).
+#[cfg(feature = "f32")]
+pub const TINY: Real = 1e-30;
+
+/// A property-test strategy for [`Real`] uniform in `[lo, hi)`, drawn in `f64` and
+/// rounded (proptest's own `f32` range sampler can fail on some draws; in the `f64` build
+/// this is the plain range).
+pub fn real(lo: f64, hi: f64) -> impl proptest::strategy::Strategy<Value = Real> {
+    use proptest::strategy::Strategy;
+    (lo..hi).prop_map(|x| x as Real)
+}
 
 /// SplitMix64: small, seeded, reproducible.
 pub struct Rng(u64);
@@ -44,7 +74,7 @@ impl Rng {
 /// Steady-state gain and phase \[rad\] of `filter` at `frequency_hz`, sampled every
 /// `dt_s`: a unit sine is run through for `settle` samples, then the output is
 /// correlated with sin and cos over `measure` samples (choose `measure` so that it holds
-/// a whole number of periods).
+/// a whole number of periods). The sine is formed and the correlation summed in `f64`.
 pub fn sine_response<F: Filter>(
     filter: &mut F,
     frequency_hz: f64,
@@ -55,11 +85,11 @@ pub fn sine_response<F: Filter>(
     filter.reset(0.0);
     let w = 2.0 * PI * frequency_hz * dt_s;
     for k in 0..settle {
-        filter.update((w * k as f64).sin());
+        filter.update((w * k as f64).sin() as Real);
     }
     let (mut s, mut c) = (0.0, 0.0);
     for k in settle..settle + measure {
-        let y = filter.update((w * k as f64).sin());
+        let y = f64::from(filter.update((w * k as f64).sin() as Real));
         s += y * (w * k as f64).sin();
         c += y * (w * k as f64).cos();
     }
