@@ -264,8 +264,6 @@ pub struct CoefficientPoint {
 /// past the zero-thrust J if windmilling matters). A NaN J reads the first point.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CoefficientTable {
-    /// The advance ratios, then `+∞` up to the capacity (so that a lookup may count the
-    /// points below J over the whole array).
     j: [f64; TABLE_CAPACITY],
     c_t: [f64; TABLE_CAPACITY],
     c_p: [f64; TABLE_CAPACITY],
@@ -295,7 +293,7 @@ impl CoefficientTable {
             return Err(PropellerError::TableTooLong);
         }
         let mut t = Self {
-            j: [f64::INFINITY; TABLE_CAPACITY],
+            j: [0.0; TABLE_CAPACITY],
             c_t: [0.0; TABLE_CAPACITY],
             c_p: [0.0; TABLE_CAPACITY],
             inv_gap: [0.0; TABLE_CAPACITY],
@@ -365,12 +363,12 @@ impl CoefficientTable {
         if n < 2 {
             return (self.c_t[0], self.c_p[0]);
         }
-        // Interval [k, k + 1] holding x, k ≤ n − 2: the number of interior points below x
-        // (the points increase; x ≤ j[n − 1] and the padding is +∞). A count over the
-        // whole array has no data-dependent branch, unlike a scan or a bisection.
+        // Interval [k, k + 1] holding x, k ≤ n − 2, by a scan from the first: its
+        // branches are predicted from one evaluation to the next (J changes little),
+        // which makes it faster than a bisection or a branch-free count (README).
         let mut k = 0;
-        for &j in &self.j[1..TABLE_CAPACITY - 1] {
-            k += usize::from(x > j);
+        while k + 2 < n && x > self.j[(k + 1).min(TABLE_CAPACITY - 1)] {
+            k += 1;
         }
         let k = k.min(TABLE_CAPACITY - 2);
         let (ja, jb) = (self.j[k], self.j[k + 1]);
@@ -836,7 +834,7 @@ mod tests {
     }
 
     /// The interpolation written out with a linear search for the interval and a
-    /// division for the weight, as a reference for `lookup`'s count and stored reciprocal.
+    /// division for the weight, as a reference for `lookup`'s scan and stored reciprocal.
     fn lookup_by_search(points: &[(f64, f64, f64)], x: f64) -> (f64, f64) {
         let (first, last) = (points[0], points[points.len() - 1]);
         if x.is_nan() || x <= first.0 {
