@@ -1174,13 +1174,26 @@ mod tests {
     #[test]
     fn incomplete_gammas_with_one_exponential_equal_each_alone() {
         let mut rng = crate::random::Pcg32::new(11, 3);
-        let fixed = [f64::NAN, -1.0, 0.0, 1e-300, 1.0, 700.0, 701.0, f64::INFINITY];
+        let fixed = [
+            f64::NAN,
+            -1.0,
+            0.0,
+            1e-300,
+            1.0,
+            700.0,
+            701.0,
+            f64::INFINITY,
+        ];
         let drawn = (0..5_000).map(|_| libm::pow(10.0, 6.0 * rng.uniform() - 4.0));
         for x in fixed.into_iter().chain(drawn) {
             let all = lower_gamma_p_123(x);
             for k in 1..=3 {
                 let one = lower_gamma_p(k, x);
-                assert_eq!(all[k as usize - 1].to_bits(), one.to_bits(), "k {k}, x {x:e}");
+                assert_eq!(
+                    all[k as usize - 1].to_bits(),
+                    one.to_bits(),
+                    "k {k}, x {x:e}"
+                );
             }
         }
     }
