@@ -120,6 +120,8 @@ mod tests {
         let (v, a, q, th) = (25.0, 0.1 as Real, 0.2, 0.1 as Real);
         let f_x = q * v * crate::math::sin(a) + 9.80665 * crate::math::sin(th);
         let rate = body_x_acceleration_mps2(f_x, 9.80665, th, q, v, a);
-        assert!(rate.abs() < 1e-12, "{rate}");
+        // The rounding of terms of about 1 m/s² (3e-8 seen in single precision).
+        let bound: Real = if cfg!(feature = "f32") { 1e-6 } else { 1e-12 };
+        assert!(rate.abs() < bound, "{rate}");
     }
 }

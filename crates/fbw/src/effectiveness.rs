@@ -348,8 +348,15 @@ mod tests {
         let mut b = Effectiveness::zeros();
         let v0 = m.evaluate(&op, &mut b);
         let mut scratch = Effectiveness::zeros();
+        // Single precision: a larger step against the rounding of the differences, and
+        // its truncation (3.7e-4 on a column of about 10 seen; 1e-5 relative fails).
+        let (step, bound): (Real, Real) = if cfg!(feature = "f32") {
+            (3e-3, 1e-4)
+        } else {
+            (1e-5, 1e-6)
+        };
         for k in [0, 1, TILT_OFFSET, TILT_OFFSET + 1, SURFACE_OFFSET] {
-            let h = 1e-5 * (1.0 + u[k].abs());
+            let h = step * (1.0 + u[k].abs());
             let mut plus = op;
             plus.actuators[k] += h;
             let mut minus = op;
@@ -359,7 +366,7 @@ mod tests {
             for r in 0..VIRTUAL_CONTROLS {
                 let scale = 1.0 + b.column(k).abs().max();
                 assert!(
-                    (fd[r] - b[(r, k)]).abs() < 1e-6 * scale,
+                    (fd[r] - b[(r, k)]).abs() < bound * scale,
                     "u{k} row {r}: {} vs {}",
                     fd[r],
                     b[(r, k)]
@@ -395,8 +402,9 @@ mod tests {
             &mut b,
         );
         let q = 1.225 * (0.5 as Real).powi(5) / (2.0 * crate::math::consts::PI) * 3600.0 * 0.045;
-        assert!((v[2] - q).abs() < 1e-9 * q, "{} vs {q}", v[2]);
+        let bound: Real = if cfg!(feature = "f32") { 1e-6 } else { 1e-9 };
+        assert!((v[2] - q).abs() < bound * q, "{} vs {q}", v[2]);
         let t = 1.225 * (0.5 as Real).powi(4) * 3600.0 * 0.1;
-        assert!((v[4] + t).abs() < 1e-9 * t);
+        assert!((v[4] + t).abs() < bound * t, "{} vs {}", v[4], -t);
     }
 }

@@ -183,15 +183,26 @@ mod tests {
     #[test]
     fn matches_the_closed_form_critically_damped_step() {
         // ζ = 1: x(t) = 1 − (1 + ω t) e^{−ω t}, exact at the samples.
+        // In single precision the recursion's rounding accumulates over the 200 steps
+        // (values 1.2e-7 off seen; 1e-7 fails).
+        let (value_bound, rate_bound): (Real, Real) = if cfg!(feature = "f32") {
+            (1e-6, 1e-5)
+        } else {
+            (1e-12, 1e-10)
+        };
         let w = 8.0;
         let mut m = model(w, 1.0);
         for k in 1..=200 {
             let x = m.update(1.0);
             let t = k as Real * 0.01;
             let exact = 1.0 - (1.0 + w * t) * (-w * t).exp();
-            assert!((x - exact).abs() < 1e-12, "{k}: {x} vs {exact}");
+            assert!((x - exact).abs() < value_bound, "{k}: {x} vs {exact}");
             let rate = w * w * t * (-w * t).exp();
-            assert!((m.rate() - rate).abs() < 1e-10);
+            assert!(
+                (m.rate() - rate).abs() < rate_bound,
+                "{k}: {} vs {rate}",
+                m.rate()
+            );
         }
     }
 
@@ -227,7 +238,8 @@ mod tests {
         for _ in 0..500 {
             m.update(5.0);
         }
-        assert!((m.value() - 2.0).abs() < 1e-9);
+        let bound: Real = if cfg!(feature = "f32") { 1e-6 } else { 1e-9 };
+        assert!((m.value() - 2.0).abs() < bound, "{}", m.value());
         let before = m.value();
         assert_eq!(m.update(Real::NAN), before);
         assert!(ReferenceModel::new(
