@@ -6,7 +6,7 @@
 #![allow(clippy::useless_conversion)] // `f64::from(Real)` converts in the f32 build
 mod common;
 
-use common::{db, sine_response, Rng, HUGE};
+use common::{db, real, sine_response, Rng, HUGE};
 use fbw::filters::{Biquad, DelayBandStop, Filter, LowPass, MovingAverage, Notch, Washout};
 use fbw::Real;
 use proptest::prelude::*;
@@ -391,7 +391,7 @@ fn invalid_parameters_are_refused() {
 
 fn any_sample() -> impl Strategy<Value = Real> {
     prop_oneof![
-        4 => -1e3..1e3 as Real,
+        4 => real(-1e3, 1e3),
         1 => Just(Real::NAN),
         1 => Just(Real::INFINITY),
         1 => Just(Real::NEG_INFINITY),

@@ -8,7 +8,7 @@
 #![allow(clippy::useless_conversion)] // `f64::from(Real)` converts in the f32 build
 mod common;
 
-use common::HUGE;
+use common::{real, HUGE};
 use fbw::effectiveness::MAX_ENGINES;
 use fbw::velocity_level::{
     SchedulePoint, TransitionSchedule, VelocityLevel, VelocityLevelInput, VelocityLevelParams,
@@ -424,7 +424,7 @@ proptest! {
     #[test]
     fn any_inputs_give_finite_outputs(
         steps in prop::collection::vec(prop::array::uniform12(prop_oneof![
-            Just(Real::NAN), Just(Real::INFINITY), Just(-HUGE), Just(HUGE), -1e3..1e3 as Real,
+            Just(Real::NAN), Just(Real::INFINITY), Just(-HUGE), Just(HUGE), real(-1e3, 1e3),
         ]), 1..40),
     ) {
         let mut vl = VelocityLevel::new(params(), 0.01).unwrap();
