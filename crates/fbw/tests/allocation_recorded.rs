@@ -9,9 +9,11 @@
 //! rounding once made the primal active-set method free and hold the same two tilts in a
 //! cycle until the iteration cap (and the point it then gave cost 9 times the start's),
 //! and the damped Newton method on the dual alternate between two roles about one dual
-//! point; it must stop before the cap, at a cost no higher than the start's. The cost is
-//! printed: single precision does not resolve this problem's dual, and the command is
-//! the start (cost 9.93, the double-precision optimum's 0.78; README "Flight computer").
+//! point; it must stop before the cap. Single precision does not resolve this problem's
+//! dual: the active-set method's command is the start (cost 9.93, the double-precision
+//! optimum's 0.7834; README "Flight computer"), and the allocator's closing
+//! coordinate-descent sweeps take it to 0.8046, which must stay within 5 % of the
+//! optimum.
 #![allow(clippy::useless_conversion)] // `f64::from(Real)` converts in the f32 build
 
 use fbw::allocation::wls::{
@@ -114,9 +116,11 @@ fn a_recorded_problem_at_the_thrust_limit_converges() {
         out.iterations
     );
     if SINGLE {
+        /// The double-precision build's cost on this problem.
+        const OPTIMUM: f64 = 0.7834;
         assert!(
-            cost <= start_cost,
-            "cost {cost} above the start's {start_cost}"
+            cost <= 1.05 * OPTIMUM,
+            "cost {cost}, the optimum's {OPTIMUM}, the start's {start_cost}"
         );
         return;
     }

@@ -47,14 +47,12 @@ mod bound {
 #[cfg(feature = "f32")]
 mod bound {
     pub const ACHIEVED: f64 = 1e-6;
-    /// See the `f64` build's. Within reach up to 8.3e-8 seen (1 200 problems), partly
-    /// out of reach 7.7e-5 (10 steps); mostly out of reach up to 9.2e-2 (900 problems):
-    /// with many actuators on bounds the primal method stops where single precision no
-    /// longer resolves a descent (README, "At the thrust limit single precision falls
-    /// short") — a measured shortfall, bounded here so that it cannot grow unseen.
-    pub const COST_FEASIBLE: f64 = 1e-6;
-    pub const COST_PARTLY_OUT_OF_REACH: f64 = 5e-4;
-    pub const COST_OUT_OF_REACH: f64 = 0.15;
+    /// See the `f64` build's. Within reach up to 1.6e-9 seen (1 200 problems), partly
+    /// out of reach 7.7e-7 (10 steps), mostly out of reach 1.1e-4 (900 problems); before
+    /// the allocator's closing coordinate-descent sweeps 8.3e-8, 7.7e-5 and 9.2e-2.
+    pub const COST_FEASIBLE: f64 = 1e-8;
+    pub const COST_PARTLY_OUT_OF_REACH: f64 = 1e-5;
+    pub const COST_OUT_OF_REACH: f64 = 1e-3;
     pub const WARM_AND_COLD: f64 = 1e-9;
     /// 0.52 and −0.48 rounded to `f32` (6e-8 away).
     pub const RATE_LIMITED: f64 = 1e-7;
@@ -393,9 +391,11 @@ fn check_bounds_and_residual<const M: usize, const N: usize>(
         }
     }
     let achieved = p.b.cast::<f64>() * out.command.cast::<f64>();
+    // The sum's rounding is relative to the sum of its terms' magnitudes.
+    let magnitude = p.b.cast::<f64>().abs() * out.command.cast::<f64>().abs();
     let residual = p.v.cast::<f64>() - achieved;
     for j in 0..M {
-        let scale = 1.0 + f64::from(p.v[j]).abs() + achieved[j].abs();
+        let scale = 1.0 + f64::from(p.v[j]).abs() + magnitude[j];
         let (got, unachieved) = (f64::from(out.achieved[j]), f64::from(out.unachieved[j]));
         assert!(
             (got - achieved[j]).abs() <= ACHIEVED * scale,

@@ -84,7 +84,14 @@
 //! subproblem's solution `Ãᵀ w` keeps few or no digits, a converged step's command
 //! may meet the optimality conditions to them and still cost more than the hold, and
 //! the hold is taken if it costs less (both costs formed directly, in one pass). So the
-//! command never costs more than holding, to the rounding of those costs.
+//! command never costs more than holding, to the rounding of those costs. There (and in
+//! the single-precision build at every step) the command is then refined by
+//! `POLISH_SWEEPS` sweeps of coordinate descent on the cost itself: each movable
+//! actuator in turn to the minimum along its own axis, within its bounds, with the
+//! weighted residual kept up to date. Each such move lowers the cost (to its rounding),
+//! and it needs no factor, so where the dual is not resolved it still converges: on the
+//! recorded thrust-limit step the single-precision command goes from the hold's 9.93 to
+//! 0.8046 (the double-precision optimum 0.7834).
 //!
 //! The solve is warm-started from the last step's dual: its positions and roles with this
 //! step's bounds and columns are the start (in the checked PIL flight 894 of 1000 steps
@@ -146,6 +153,18 @@ const MULTIPLIER_TOLERANCE: Real = 1.0e-6;
 /// at which a single-precision solution was seen to cost more than the hold (1.6e-4, in
 /// random problems of `tests/allocation_wls.rs`). In double precision `r ≥ 2.6e5`.
 const UNRESOLVED: Real = 1.0 / 65_536.0;
+
+/// The coordinate-descent sweeps that end a step whose precision is `UNRESOLVED`: in
+/// single precision, on requests four times out of reach, 1, 2, 3 and 5 sweeps leave
+/// the cost at most 1.2e-2, 6.3e-4, 1.0e-4 and 1.0e-5 (relative) above the optimum's,
+/// against 9.2e-2 without (300 random 6 × 24 problems of `tests/allocation_wls.rs`).
+const POLISH_SWEEPS: usize = 3;
+
+/// Whether every step ends with those sweeps: in the single-precision build, where the
+/// measure of [`UNRESOLVED`] misses some steps that stop short (on the same problems 8.2e-2
+/// above the optimum's cost with the sweeps only where it flags, 1.0e-4 with them on every
+/// step); in double precision only where it flags.
+const POLISH_ALWAYS: bool = cfg!(feature = "f32");
 
 /// Weights and limits of the allocator (validated by [`WlsAllocator::new`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -620,7 +639,6 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
         let mut iterations: u16 = 0;
         let mut status = AllocationStatus::IterationCap;
         let mut stalled = false;
-        let mut unresolved = false;
         let mut free = [0_usize; N];
         while iterations < self.settings.max_iterations {
             iterations += 1;
@@ -681,17 +699,6 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                 }
                 dual_now = Some(dual);
                 status = AllocationStatus::Converged;
-                // `R`'s largest diagonal entry `r` is about `σ_max(Ã)` (`r² ≤ σ_max² + 1 ≤
-                // M r²`): the free actuators come from the dual as `Ãᵀ w`, which keeps
-                // about `1 / (ε r²)` of their digits (README "Flight computer": at the
-                // thrust limit in single precision, none).
-                let mut largest = 0.0 as Real;
-                for (j, r_j) in factors.last.iter().enumerate() {
-                    if r_j[j] > largest {
-                        largest = r_j[j];
-                    }
-                }
-                unresolved = !(largest * largest * Real::EPSILON < UNRESOLVED);
                 break;
             }
             // The step along `d = w_N − w_k` that maximizes the dual; whole for the first
@@ -771,6 +778,17 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                 break;
             }
         }
+        // `R`'s largest diagonal entry `r` is about `σ_max(Ã)` (`r² ≤ σ_max² + 1 ≤ M r²`):
+        // the free actuators come from the dual as `Ãᵀ w`, which keeps about `1 / (ε r²)`
+        // of their digits (README "Flight computer": at the thrust limit in single
+        // precision, none).
+        let mut largest = 0.0 as Real;
+        for (j, r_j) in factors.last.iter().enumerate() {
+            if r_j[j] > largest {
+                largest = r_j[j];
+            }
+        }
+        let unresolved = !(largest * largest * Real::EPSILON < UNRESOLVED);
         if status != AllocationStatus::Converged || stalled {
             // Stopped before the optimum (the cap, or a stall the dual's rounding makes):
             // the last iterate, feasible, or the start if that costs less, both costs
@@ -795,6 +813,49 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
             let (hold, solved) = objectives(&u_hold, &u);
             if hold < solved {
                 (u, side) = (u_hold, [0; N]);
+            }
+        }
+        if (unresolved || POLISH_ALWAYS) && status != AllocationStatus::Degenerate {
+            // Where the precision does not resolve the dual, coordinate descent on the cost
+            // itself from the point chosen (module header): each actuator in turn to the
+            // minimum along its own axis within its bounds, the residual kept up to date.
+            let mut r = [0.0 as Real; M];
+            for j in 0..M {
+                r[j] = -w_v[j] * target[j];
+            }
+            for &i in moving {
+                for j in 0..M {
+                    r[j] += columns.weighted[i][j] * u[i];
+                }
+            }
+            for _ in 0..POLISH_SWEEPS {
+                for &i in moving {
+                    let (a, p) = (&columns.weighted[i], columns.penalty[i]);
+                    let (mut g, mut h) = (p * (u[i] - pref[i]), p);
+                    for j in 0..M {
+                        g += a[j] * r[j];
+                        h += a[j] * a[j];
+                    }
+                    let step = g / h;
+                    if !step.is_finite() {
+                        continue;
+                    }
+                    let x = within(u[i] - step, lower[i], upper[i]);
+                    let d = x - u[i];
+                    if d != 0.0 {
+                        for j in 0..M {
+                            r[j] += a[j] * d;
+                        }
+                        u[i] = x;
+                        side[i] = if x <= lower[i] {
+                            -1
+                        } else if x >= upper[i] {
+                            1
+                        } else {
+                            0
+                        };
+                    }
+                }
             }
         }
         self.last_dual = match (status, dual_now) {
