@@ -833,8 +833,7 @@ proptest! {
 
 /// Allocates `requests` in turn, warm-started, each step's position the last command
 /// (the preferred position at it where `preferred_at_position`), and checks every step's
-/// WLS cost against holding every actuator, as the property test above does. Plain
-/// `std::assert!`: these must fail, whatever `assert!` means in this file.
+/// WLS cost against holding every actuator, as the property test above does.
 fn never_worse_than_holding<const M: usize, const N: usize>(
     b: &SMatrix<Real, M, N>,
     settings: WlsSettings<M, N>,
@@ -857,14 +856,14 @@ fn never_worse_than_holding<const M: usize, const N: usize>(
                 + secondary_cost(settings.gamma, w_u, u, &limits.preferred)
         };
         let (j_u, j_held) = (cost(&out.command), cost(&limits.position));
-        std::assert!(
+        assert!(
             j_u <= j_held + NO_WORSE_THAN_HOLDING * (1.0 + j_held),
             "step {step}: cost {j_u} > {j_held} held ({:?}, {} iterations)",
             out.status,
             out.iterations
         );
         for i in 0..N {
-            std::assert!(out.command[i] >= out.lower[i] && out.command[i] <= out.upper[i]);
+            assert!(out.command[i] >= out.lower[i] && out.command[i] <= out.upper[i]);
         }
         limits.position = out.command;
     }
