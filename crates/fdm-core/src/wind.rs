@@ -503,25 +503,30 @@ impl DrydenParams {
 /// (`1 − e^(−x) Σ_{j<k} x^j/j!`), by its series `e^(−x) Σ_{j≥k} x^j/j!` for `x < 1`,
 /// where the closed form cancels. `0` for `x ≤ 0` or NaN, `1` for large `x`.
 fn lower_gamma_p(k: u32, x: f64) -> f64 {
-    if x.is_nan() || x <= 0.0 {
-        return 0.0;
+    match exp_within_gamma_range(x) {
+        Ok(e) => lower_gamma_p_given_exp(k, x, e),
+        Err(p) => p,
     }
-    if x > 2.0 * THETA_DECORRELATED {
-        return 1.0;
-    }
-    lower_gamma_p_given_exp(k, x, exp(-x))
 }
 
 /// `[P(1, x), P(2, x), P(3, x)]` of [`lower_gamma_p`], bit for bit, with one exponential.
 fn lower_gamma_p_123(x: f64) -> [f64; 3] {
+    match exp_within_gamma_range(x) {
+        Ok(e) => [1, 2, 3].map(|k| lower_gamma_p_given_exp(k, x, e)),
+        Err(p) => [p; 3],
+    }
+}
+
+/// `e^(−x)` where [`lower_gamma_p`] evaluates `P(k, x)`, else `Err` of the value it takes
+/// for every `k` there: `0` for `x ≤ 0` or NaN, `1` beyond `2 θ_decorrelated`.
+fn exp_within_gamma_range(x: f64) -> Result<f64, f64> {
     if x.is_nan() || x <= 0.0 {
-        return [0.0; 3];
+        Err(0.0)
+    } else if x > 2.0 * THETA_DECORRELATED {
+        Err(1.0)
+    } else {
+        Ok(exp(-x))
     }
-    if x > 2.0 * THETA_DECORRELATED {
-        return [1.0; 3];
-    }
-    let e = exp(-x);
-    [1, 2, 3].map(|k| lower_gamma_p_given_exp(k, x, e))
 }
 
 /// `P(k, x)` for `0 < x ≤ 2 θ_decorrelated` and `e = e^(−x)`.
