@@ -539,52 +539,7 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                 }
             }
         }
-        // The cost of a feasible point (the start's and the last iterate's where the
-        // iteration stops short of the solution), column by column over the movable
-        // actuators.
         let moving = &moving[..nm.min(N)];
-        let objective = |x: &[Real; N]| {
-            let mut residual = [0.0 as Real; M];
-            for j in 0..M {
-                residual[j] = -w_v[j] * target[j];
-            }
-            let mut cost = 0.0 as Real;
-            for &i in moving {
-                for j in 0..M {
-                    residual[j] += columns.weighted[i][j] * x[i];
-                }
-                let d = x[i] - pref[i];
-                cost += columns.penalty[i] * d * d;
-            }
-            for j in 0..M {
-                cost += residual[j] * residual[j];
-            }
-            cost
-        };
-        // Two points' costs in one pass (those of `objective`, bit for bit).
-        let objectives = |x: &[Real; N], y: &[Real; N]| {
-            let (mut rx, mut ry) = ([0.0 as Real; M], [0.0 as Real; M]);
-            for j in 0..M {
-                rx[j] = -w_v[j] * target[j];
-                ry[j] = rx[j];
-            }
-            let (mut cx, mut cy) = (0.0 as Real, 0.0 as Real);
-            for &i in moving {
-                let (a, p) = (&columns.weighted[i], columns.penalty[i]);
-                for j in 0..M {
-                    rx[j] += a[j] * x[i];
-                    ry[j] += a[j] * y[i];
-                }
-                let (dx, dy) = (x[i] - pref[i], y[i] - pref[i]);
-                cx += p * dx * dx;
-                cy += p * dy * dy;
-            }
-            for j in 0..M {
-                cx += rx[j] * rx[j];
-                cy += ry[j] * ry[j];
-            }
-            (cx, cy)
-        };
         // The multiplier of actuator `i` held on a bound, and its tolerance, with the
         // free subproblem solved: the weighted request residual is then
         // `W_v (B u − v) = −w` (the dual), so the gradient is
@@ -798,11 +753,13 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
             if status == AllocationStatus::Degenerate {
                 (u, side) = start;
             } else {
-                let (mut cost, first) = objectives(&u, &start.0);
+                let [mut cost, first] =
+                    columns.costs(&w_v, &target, moving, &pref, &[&u, &start.0]);
                 if !(cost < first) {
                     (u, side, cost) = (start.0, start.1, first);
                 }
-                if objective(&u_hold) < cost {
+                let [hold] = columns.costs(&w_v, &target, moving, &pref, &[&u_hold]);
+                if hold < cost {
                     (u, side) = (u_hold, [0; N]);
                 }
             }
@@ -810,7 +767,7 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
             // Converged where the subproblem's solution may have no digits left (its
             // conditions met by a point that costs more than holding): the hold if it
             // costs less, formed directly.
-            let (hold, solved) = objectives(&u_hold, &u);
+            let [hold, solved] = columns.costs(&w_v, &target, moving, &pref, &[&u_hold, &u]);
             if hold < solved {
                 (u, side) = (u_hold, [0; N]);
             }
@@ -840,20 +797,13 @@ impl<const M: usize, const N: usize> WlsAllocator<M, N> {
                     if !step.is_finite() {
                         continue;
                     }
-                    let x = within(u[i] - step, lower[i], upper[i]);
+                    let (x, role) = new_role(u[i] - step, i);
                     let d = x - u[i];
                     if d != 0.0 {
                         for j in 0..M {
                             r[j] += a[j] * d;
                         }
-                        u[i] = x;
-                        side[i] = if x <= lower[i] {
-                            -1
-                        } else if x >= upper[i] {
-                            1
-                        } else {
-                            0
-                        };
+                        (u[i], side[i]) = (x, role);
                     }
                 }
             }
@@ -1139,6 +1089,42 @@ struct ScaledColumns<const M: usize, const N: usize> {
 }
 
 impl<const M: usize, const N: usize> ScaledColumns<M, N> {
+    /// The WLS costs `‖W_v (B x − v')‖² + Σ_i p_i (x_i − x_pref,i)²` of `points` over the
+    /// `moving` actuators, formed directly in one pass over the columns (each point's in
+    /// the same order however many are asked for).
+    fn costs<const K: usize>(
+        &self,
+        w_v: &[Real; M],
+        target: &[Real; M],
+        moving: &[usize],
+        pref: &[Real; N],
+        points: &[&[Real; N]; K],
+    ) -> [Real; K] {
+        let mut residual = [[0.0 as Real; M]; K];
+        for r in &mut residual {
+            for j in 0..M {
+                r[j] = -w_v[j] * target[j];
+            }
+        }
+        let mut cost = [0.0 as Real; K];
+        for &i in moving {
+            let (a, p) = (&self.weighted[i], self.penalty[i]);
+            for k in 0..K {
+                for j in 0..M {
+                    residual[k][j] += a[j] * points[k][i];
+                }
+                let d = points[k][i] - pref[i];
+                cost[k] += p * d * d;
+            }
+        }
+        for k in 0..K {
+            for j in 0..M {
+                cost[k] += residual[k][j] * residual[k][j];
+            }
+        }
+        cost
+    }
+
     /// Each entry written once (0 for the actuators that do not move; a zeroed array
     /// filled in afterwards cost 1 000 more instructions a step on the Cortex-M4F).
     fn new(
