@@ -94,6 +94,17 @@ fn pose_key(motion: &RotorMotion) -> [u64; 3] {
     ]
 }
 
+/// Whether `key` holds the bit patterns of `motion`'s `(δ, δ̇, δ̈)`: compared one by one
+/// from the motion itself. (Comparing with a freshly built [`pose_key`] array made the
+/// compiler store the new key and reload it as one 16-byte word, a store-to-load
+/// forwarding stall on x86-64 on every rotor of every evaluation.)
+#[inline(always)]
+fn is_key_of(key: &[u64; 3], motion: &RotorMotion) -> bool {
+    key[0] == motion.tilt_rad.to_bits()
+        && key[1] == motion.tilt_rate_radps.to_bits()
+        && key[2] == motion.tilt_accel_radps2.to_bits()
+}
+
 impl PoseSource for PoseMemo {
     /// The blend computed when the model was borrowed (the model cannot change).
     fn stall_blend(&self, _aero: &AeroParams) -> StallBlend {
@@ -102,13 +113,12 @@ impl PoseSource for PoseMemo {
 
     #[inline(always)]
     fn pose(&mut self, i: usize, body: &RotorBody, motion: &RotorMotion) -> &RotorPose {
-        let key = pose_key(motion);
         let Some(slot) = self.last.get_mut(i) else {
             self.mass = None;
             return self.spare.insert(body.pose(motion));
         };
-        if !matches!(slot, Some((k, _)) if *k == key) {
-            *slot = Some((key, body.pose(motion)));
+        if !matches!(slot, Some((k, _)) if is_key_of(k, motion)) {
+            *slot = Some((pose_key(motion), body.pose(motion)));
             self.mass = None;
         }
         match slot {
@@ -121,7 +131,7 @@ impl PoseSource for PoseMemo {
         let (n, mass) = self.mass?;
         let same = n == motions.len()
             && motions.iter().enumerate().all(
-                |(i, (m, _))| matches!(self.last.get(i), Some(Some((k, _))) if *k == pose_key(m)),
+                |(i, (m, _))| matches!(self.last.get(i), Some(Some((k, _))) if is_key_of(k, m)),
             );
         same.then_some(mass)
     }

@@ -578,8 +578,10 @@ impl Propeller {
         let v_axial = -v_air.x;
         let v_edge_r = Vector3::new(0.0, v_air.y, v_air.z);
         // Components are clamped to ±MAX_INFLOW_MPS, so the plain root cannot overflow.
+        // The root is taken where it is used (µ, the capped offset, the H-force magnitude):
+        // the derivative alone needs it only above the offset's cap.
         let v_edge2 = v_air.y * v_air.y + v_air.z * v_air.z;
-        let v_edge = sqrt(v_edge2);
+        let v_edge = || sqrt(v_edge2);
 
         let (thrust, torque) = self.thrust_torque(n, v_axial, rho, d);
         let thrust = finite_or_zero(thrust);
@@ -594,7 +596,7 @@ impl Propeller {
         };
         let v_tip = PI * nd;
         let mu = if v_tip > 0.0 {
-            finite_or_zero(v_edge / v_tip)
+            finite_or_zero(v_edge() / v_tip)
         } else {
             0.0
         };
@@ -621,6 +623,7 @@ impl Propeller {
             // r_adv = s (x_r × ê) = s (0, -ê_z, ê_y)
             Vector3::new(0.0, -s * (v_air.z * g), s * (v_air.y * g))
         } else {
+            let v_edge = v_edge();
             let kv = k * v_edge;
             let frac = if kv >= v_tip {
                 if kv > 0.0 {
@@ -652,7 +655,7 @@ impl Propeller {
         let c_h = within(self.h_force_coefficient, 0.0, f64::MAX); // NaN → 0
         let h_scale = finite_or_zero(c_h * rho * n * d * d * d * FRAC_1_PI);
         let h_vec = v_edge_r * h_scale;
-        let h_force = finite_or_zero(h_scale * v_edge);
+        let h_force = finite_or_zero(h_scale * v_edge());
 
         let reaction = -s * torque;
         RotorLoads {
