@@ -9,7 +9,10 @@
 //! computes a pose again only when one of them changed. The vehicle's mass sums (mass,
 //! first moment, inertia about the origin: [`MassSums`]) are a pure function of the poses:
 //! it keeps the last ones until a pose is computed again, and an evaluation whose every
-//! rotor finds its remembered `(δ, δ̇, δ̈)` reuses them. The stall blend's normalization
+//! rotor finds its remembered `(δ, δ̇, δ̈)` reuses them. Each propeller's coefficient
+//! table starts its search at the interval it found last
+//! ([`crate::propeller::CoefficientTable::lookup_near`], the same bits as a search from
+//! the first point). The stall blend's normalization
 //! ([`crate::aerodynamics::StallBlend`]) depends on the airframe's parameters alone and is
 //! computed once. It borrows the model, so the parameters cannot change under what it
 //! remembers; its derivatives and outputs are those of [`TiltRotor::rate`] and
@@ -40,6 +43,7 @@ impl<'a> Evaluator<'a> {
                 spare: None,
                 mass: None,
                 stall: StallBlend::of(&model.aero),
+                interval: [0; MAX_ROTORS],
             },
         }
     }
@@ -83,6 +87,8 @@ struct PoseMemo {
     mass: Option<(usize, MassSums)>,
     /// The stall blend of the borrowed model's airframe.
     stall: StallBlend,
+    /// Each rotor's last coefficient-table interval (where its next search starts).
+    interval: [usize; MAX_ROTORS],
 }
 
 /// The bit patterns of `(δ, δ̇, δ̈)` that a pose depends on.
@@ -134,6 +140,16 @@ impl PoseSource for PoseMemo {
                 |(i, (m, _))| matches!(self.last.get(i), Some(Some((k, _))) if is_key_of(k, m)),
             );
         same.then_some(mass)
+    }
+
+    fn table_interval(&self, i: usize) -> usize {
+        self.interval.get(i).copied().unwrap_or(0)
+    }
+
+    fn remember_table_interval(&mut self, i: usize, interval: usize) {
+        if let Some(k) = self.interval.get_mut(i) {
+            *k = interval;
+        }
     }
 
     fn remember_mass_sums(&mut self, n: usize, mass: MassSums) {

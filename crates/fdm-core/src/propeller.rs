@@ -352,25 +352,50 @@ impl CoefficientTable {
     /// `(c_T, c_P)` at advance ratio `advance_ratio` [-]: linear interpolation, end values
     /// held outside the table.
     pub fn lookup(&self, advance_ratio: f64) -> (f64, f64) {
+        self.lookup_near(advance_ratio, &mut 0)
+    }
+
+    /// [`Self::lookup`] (the same bits) that first tries the interval `*interval` — the
+    /// one a previous lookup found, kept by the caller — and leaves the interval it used
+    /// there. The points are strictly increasing ([`Self::new`]), so interval `k` is the
+    /// scan's answer exactly when `x > j[k]` (or `k = 0`) and `x ≤ j[k+1]` (or `k` is the
+    /// last): J changes little between evaluations, and two predicted comparisons
+    /// replace the scan's walk from the first point.
+    #[inline(always)]
+    pub fn lookup_near(&self, advance_ratio: f64, interval: &mut usize) -> (f64, f64) {
         // Indices below are < n ≤ TABLE_CAPACITY, so the fixed-size arrays are indexed
         // without bounds checks (and without a panic path).
         let n = self.len.min(TABLE_CAPACITY);
-        if n == 0 {
-            return (0.0, 0.0);
+        if n < 2 {
+            *interval = 0;
+            return if n == 0 {
+                (0.0, 0.0)
+            } else {
+                (self.c_t[0], self.c_p[0])
+            };
         }
         let last = (n - 1).min(TABLE_CAPACITY - 1);
         let x = within(advance_ratio, self.j[0], self.j[last]); // NaN → j[0]
-        if n < 2 {
-            return (self.c_t[0], self.c_p[0]);
-        }
-        // Interval [k, k + 1] holding x, k ≤ n − 2, by a scan from the first: its
-        // branches are predicted from one evaluation to the next (J changes little),
-        // which makes it faster than a bisection or a branch-free count (README).
-        let mut k = 0;
-        while k + 2 < n && x > self.j[(k + 1).min(TABLE_CAPACITY - 1)] {
-            k += 1;
-        }
+        // Interval [k, k + 1] holding x, k ≤ n − 2: the remembered one if it holds x,
+        // else by a scan from the first, whose branches are predicted from one
+        // evaluation to the next (J changes little), which makes it faster than a
+        // bisection or a branch-free count (README).
+        let h = *interval;
+        // n ≥ 2 here; h ≤ n − 2 before h + 1 is formed.
+        let k = if h < n - 1
+            && (h == 0 || x > self.j[h.min(TABLE_CAPACITY - 1)])
+            && (h == n - 2 || x <= self.j[(h + 1).min(TABLE_CAPACITY - 1)])
+        {
+            h
+        } else {
+            let mut k = 0;
+            while k + 2 < n && x > self.j[(k + 1).min(TABLE_CAPACITY - 1)] {
+                k += 1;
+            }
+            k
+        };
         let k = k.min(TABLE_CAPACITY - 2);
+        *interval = k;
         let (ja, jb) = (self.j[k], self.j[k + 1]);
         if jb <= ja {
             return (self.c_t[0], self.c_p[0]);
@@ -508,6 +533,20 @@ impl Propeller {
     /// density `rho` [kg/m³], diameter `d` \[m\].
     #[inline(always)]
     fn thrust_torque(&self, n: f64, v: f64, rho: f64, d: f64) -> (f64, f64) {
+        self.thrust_torque_near(n, v, rho, d, &mut 0)
+    }
+
+    /// [`Self::thrust_torque`] with the coefficient table's interval remembered in
+    /// `interval` ([`CoefficientTable::lookup_near`]); the same bits.
+    #[inline(always)]
+    fn thrust_torque_near(
+        &self,
+        n: f64,
+        v: f64,
+        rho: f64,
+        d: f64,
+        interval: &mut usize,
+    ) -> (f64, f64) {
         let n2 = n * n;
         match &self.model {
             ThrustModel::Linear(c) => {
@@ -522,7 +561,7 @@ impl Propeller {
                 if nd.is_nan() || nd <= 0.0 {
                     return (0.0, 0.0); // n → 0 limit: n² D⁴ → 0, coefficients bounded
                 }
-                let (ct, cp) = t.lookup(finite_or_zero(v / nd));
+                let (ct, cp) = t.lookup_near(finite_or_zero(v / nd), interval);
                 let q = rho * n2 * d * d * d * d;
                 (ct * q, cp * FRAC_1_2PI * q * d)
             }
@@ -553,13 +592,15 @@ impl Propeller {
             speed_in_range(n_revps),
             density_in_range(density_kgpm3),
             speed_of_sound_mps,
+            &mut 0,
         )
     }
 
     /// [`Self::loads`] for a speed `n` already in `[0, MAX_SPEED_REVPS]` (by
     /// [`speed_in_range`]) and a density `rho` already in `[0, MAX_DENSITY_KGPM3]` (by
     /// [`density_in_range`]), so that a caller evaluating several propellers in the same
-    /// air limits the density once.
+    /// air limits the density once; a coefficient table starts its search at
+    /// `*interval` and leaves its interval there ([`CoefficientTable::lookup_near`]).
     #[inline(always)]
     pub(crate) fn loads_in_range(
         &self,
@@ -567,6 +608,7 @@ impl Propeller {
         n: f64,
         rho: f64,
         speed_of_sound_mps: f64,
+        interval: &mut usize,
     ) -> RotorLoads {
         let lim = |x: f64| clamp_or_zero(x, -MAX_INFLOW_MPS, MAX_INFLOW_MPS);
         let v_air = Vector3::new(
@@ -583,7 +625,7 @@ impl Propeller {
         let v_edge2 = v_air.y * v_air.y + v_air.z * v_air.z;
         let v_edge = || sqrt(v_edge2);
 
-        let (thrust, torque) = self.thrust_torque(n, v_axial, rho, d);
+        let (thrust, torque) = self.thrust_torque_near(n, v_axial, rho, d, interval);
         let thrust = finite_or_zero(thrust);
         let torque = finite_or_zero(torque);
         let power = finite_or_zero(2.0 * PI * n * torque);
@@ -888,6 +930,60 @@ mod tests {
             // Below the table the first point is held exactly (weight 0); above it the
             // last is reached through the last interval's weight (1 to an ulp).
             assert_eq!(t.lookup(lo), (points[0].1, points[0].2));
+        }
+    }
+
+    #[test]
+    fn a_lookup_from_any_remembered_interval_has_the_bits_of_one_from_the_first() {
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut uniform = move || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for n in 1..=TABLE_CAPACITY {
+            let mut points = [(0.0, 0.0, 0.0); TABLE_CAPACITY];
+            let mut j = -0.3;
+            for p in points.iter_mut().take(n) {
+                j += 0.01 + uniform();
+                *p = (j, 0.2 * uniform() - 0.05, 0.1 * uniform());
+            }
+            let points = &points[..n];
+            let t = table(points);
+            let (lo, hi) = (points[0].0 - 0.5, points[n - 1].0 + 0.5);
+            let breakpoints = points.iter().map(|p| p.0);
+            let between = (0..100).map(|_| lo + (hi - lo) * uniform());
+            let special = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -1e300, 1e300];
+            let bits = |(a, b): (f64, f64)| (a.to_bits(), b.to_bits());
+            for x in breakpoints.chain(between).chain(special) {
+                let mut fresh = 0;
+                let want = bits(t.lookup_near(x, &mut fresh));
+                assert_eq!(want, bits(t.lookup(x)));
+                // Every remembered interval, valid or not, gives the same bits and leaves
+                // the interval of the search from the first point.
+                for h in (0..TABLE_CAPACITY + 3).chain([usize::MAX - 1, usize::MAX]) {
+                    let mut k = h;
+                    assert_eq!(
+                        bits(t.lookup_near(x, &mut k)),
+                        want,
+                        "{n} points, J = {x}, from {h}"
+                    );
+                    assert_eq!(k, fresh, "{n} points, J = {x}, from {h}");
+                }
+            }
+            // A sweep of J up and down through the table, each lookup starting where the
+            // last one ended (as a rotor's does from one evaluation to the next).
+            let mut k = 0;
+            for step in 0..400 {
+                let phase = step as f64 / 400.0 * 2.0 * PI;
+                let x = lo + (hi - lo) * 0.5 * (1.0 - libm::cos(phase));
+                assert_eq!(
+                    bits(t.lookup_near(x, &mut k)),
+                    bits(t.lookup(x)),
+                    "{n} points, J = {x}"
+                );
+            }
         }
     }
 

@@ -326,6 +326,7 @@ impl TiltRotor {
         let w_air = fc.omega_eb_b_radps;
         let rho = density_in_range(fc.air.density_kgpm3);
         for (i, (unit, &(motion, n_dot))) in self.rotors.iter().zip(motions).enumerate() {
+            let mut interval = poses.table_interval(i);
             let ps = poses.pose(i, &unit.body, &motion);
             if known_mass.is_some() {
                 coupler.add_motion(&unit.body, &motion, ps);
@@ -339,9 +340,11 @@ impl TiltRotor {
                 speed_in_range(s.rotor_speed_revps[i]),
                 rho,
                 fc.air.speed_of_sound_mps,
+                &mut interval,
             );
             let f_b = ps.c_br * l.force_r_n;
             let m_b = ps.c_br * l.moment_r_nm + ps.hub_b_m.cross(&f_b);
+            poses.remember_table_interval(i, interval);
             props.force_b_n += f_b;
             props.moment_b_nm += m_b;
             // A rotor cannot spin backwards under its speed controller.
@@ -463,6 +466,18 @@ pub(crate) trait PoseSource {
     /// this evaluation.
     fn remember_mass_sums(&mut self, n: usize, mass: MassSums) {
         let _ = (n, mass);
+    }
+
+    /// The coefficient-table interval rotor `i`'s propeller found last (where its search
+    /// starts; 0 if not remembered). Any value gives the same loads.
+    fn table_interval(&self, i: usize) -> usize {
+        let _ = i;
+        0
+    }
+
+    /// Remembers the interval rotor `i`'s propeller found.
+    fn remember_table_interval(&mut self, i: usize, interval: usize) {
+        let _ = (i, interval);
     }
 }
 
