@@ -376,6 +376,7 @@ impl CoefficientTable {
         }
         let last = (n - 1).min(TABLE_CAPACITY - 1);
         let x = within(advance_ratio, self.j[0], self.j[last]); // NaN → j[0]
+
         // Interval [k, k + 1] holding x, k ≤ n − 2: the remembered one if it holds x,
         // else by a scan from the first, whose branches are predicted from one
         // evaluation to the next (J changes little), which makes it faster than a
