@@ -277,8 +277,13 @@ fn check_state(s: &Scenario, t_s: f64, x: &StateVector) -> Option<Divergence> {
         value: x[i],
         reason,
     };
-    if let Some(i) = x.iter().position(|v| !v.is_finite()) {
-        return Some(d(i, "not finite".into()));
+    // Every step: one pass over the slice without an early exit (the matrix iterator
+    // and a search cost ten times as much), the search only when something is wrong.
+    let entries = x.as_slice();
+    if !entries.iter().fold(true, |ok, v| ok & v.is_finite()) {
+        if let Some(i) = entries.iter().position(|v| !v.is_finite()) {
+            return Some(d(i, "not finite".into()));
+        }
     }
     for i in 7..10 {
         if x[i].abs() > MAX_SPEED_MPS {
@@ -936,4 +941,28 @@ pub fn run(
         steps: k,
         evaluations,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_state_entry_that_is_not_finite_is_named_wherever_it_is() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+        let s = Scenario::load(&root.join("assets/scenarios/evtol_hover.toml")).unwrap();
+        let (state, _) = initial_point(&s).unwrap();
+        let x = state.to_vector();
+        assert_eq!(check_state(&s, 1.0, &x), None);
+        for i in 0..fdm_core::tiltrotor::STATE_LEN {
+            for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                let mut y = x;
+                y[i] = bad;
+                let d = check_state(&s, 2.5, &y).expect("a non-finite entry is found");
+                assert_eq!((d.state.as_str(), d.time_s), (state_name(i).as_str(), 2.5));
+                assert_eq!(d.reason, "not finite");
+                assert_eq!(d.value.to_bits(), bad.to_bits());
+            }
+        }
+    }
 }
