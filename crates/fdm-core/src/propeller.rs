@@ -897,8 +897,14 @@ mod tests {
         (a.1 + w * (b.1 - a.1), a.2 + w * (b.2 - a.2))
     }
 
+    /// Every table length; at its breakpoints, at J drawn between and beyond them and at
+    /// non-finite J: `lookup` against a searched interpolation, and `lookup_near` from
+    /// every remembered interval, valid or not, with the bits of `lookup` and the
+    /// interval of a search from the first point left behind; then a sweep of J up and
+    /// down the table, each lookup starting where the last one ended (as a rotor's does
+    /// from one evaluation to the next).
     #[test]
-    fn lookup_matches_a_searched_interpolation_between_and_at_every_breakpoint() {
+    fn lookup_matches_a_searched_interpolation_and_any_remembered_interval_its_bits() {
         let mut state = 0x9e37_79b9_7f4a_7c15_u64;
         let mut uniform = move || {
             state = state
@@ -906,6 +912,7 @@ mod tests {
                 .wrapping_add(1_442_695_040_888_963_407);
             (state >> 11) as f64 / (1u64 << 53) as f64
         };
+        let bits = |(a, b): (f64, f64)| (a.to_bits(), b.to_bits());
         for n in 1..=TABLE_CAPACITY {
             let mut points = [(0.0, 0.0, 0.0); TABLE_CAPACITY];
             let mut j = -0.3;
@@ -927,63 +934,25 @@ mod tests {
                     close(c_t, c_t_ref, 1e-14) && close(c_p, c_p_ref, 1e-14),
                     "{n} points, J = {x}: ({c_t}, {c_p}) against ({c_t_ref}, {c_p_ref})"
                 );
+                let mut fresh = 0;
+                let want = bits(t.lookup_near(x, &mut fresh));
+                assert_eq!(want, bits((c_t, c_p)));
+                for h in (0..TABLE_CAPACITY + 3).chain([usize::MAX - 1, usize::MAX]) {
+                    let mut k = h;
+                    let got = bits(t.lookup_near(x, &mut k));
+                    assert_eq!(got, want, "{n} points, J = {x}, from {h}");
+                    assert_eq!(k, fresh, "{n} points, J = {x}, from {h}");
+                }
             }
             // Below the table the first point is held exactly (weight 0); above it the
             // last is reached through the last interval's weight (1 to an ulp).
             assert_eq!(t.lookup(lo), (points[0].1, points[0].2));
-        }
-    }
-
-    #[test]
-    fn a_lookup_from_any_remembered_interval_has_the_bits_of_one_from_the_first() {
-        let mut state = 0x2545_f491_4f6c_dd1d_u64;
-        let mut uniform = move || {
-            state = state
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1_442_695_040_888_963_407);
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
-        for n in 1..=TABLE_CAPACITY {
-            let mut points = [(0.0, 0.0, 0.0); TABLE_CAPACITY];
-            let mut j = -0.3;
-            for p in points.iter_mut().take(n) {
-                j += 0.01 + uniform();
-                *p = (j, 0.2 * uniform() - 0.05, 0.1 * uniform());
-            }
-            let points = &points[..n];
-            let t = table(points);
-            let (lo, hi) = (points[0].0 - 0.5, points[n - 1].0 + 0.5);
-            let breakpoints = points.iter().map(|p| p.0);
-            let between = (0..100).map(|_| lo + (hi - lo) * uniform());
-            let special = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -1e300, 1e300];
-            let bits = |(a, b): (f64, f64)| (a.to_bits(), b.to_bits());
-            for x in breakpoints.chain(between).chain(special) {
-                let mut fresh = 0;
-                let want = bits(t.lookup_near(x, &mut fresh));
-                assert_eq!(want, bits(t.lookup(x)));
-                // Every remembered interval, valid or not, gives the same bits and leaves
-                // the interval of the search from the first point.
-                for h in (0..TABLE_CAPACITY + 3).chain([usize::MAX - 1, usize::MAX]) {
-                    let mut k = h;
-                    assert_eq!(
-                        bits(t.lookup_near(x, &mut k)),
-                        want,
-                        "{n} points, J = {x}, from {h}"
-                    );
-                    assert_eq!(k, fresh, "{n} points, J = {x}, from {h}");
-                }
-            }
-            // A sweep of J up and down through the table, each lookup starting where the
-            // last one ended (as a rotor's does from one evaluation to the next).
             let mut k = 0;
             for step in 0..400 {
                 let phase = step as f64 / 400.0 * 2.0 * PI;
                 let x = lo + (hi - lo) * 0.5 * (1.0 - libm::cos(phase));
-                assert_eq!(
-                    bits(t.lookup_near(x, &mut k)),
-                    bits(t.lookup(x)),
-                    "{n} points, J = {x}"
-                );
+                let got = bits(t.lookup_near(x, &mut k));
+                assert_eq!(got, bits(t.lookup(x)), "{n} points, J = {x}");
             }
         }
     }
