@@ -223,6 +223,9 @@ impl Default for GearOutput {
 pub struct LandingGear {
     wheels: [Wheel; MAX_WHEELS],
     count: usize,
+    /// The largest `‖r_i‖₁ = |x| + |y| + |z|` of the wheels' contact points \[m\]: no wheel
+    /// reaches further below the reference point than `‖C_nb row 3‖∞ · reach_m`.
+    reach_m: f64,
     /// Friction regularisation speed v_ε [m/s], > 0.
     pub friction_speed_mps: f64,
     /// Damping onset depth δ_on \[m\], ≥ 0 (0: damping acts fully from first contact).
@@ -281,6 +284,7 @@ impl LandingGear {
         Self {
             wheels: [Self::EMPTY_WHEEL; MAX_WHEELS],
             count: 0,
+            reach_m: 0.0,
             friction_speed_mps: DEFAULT_FRICTION_SPEED_MPS,
             damping_onset_m: DEFAULT_DAMPING_ONSET_M,
             weight_on_wheels_threshold_n: 0.0,
@@ -297,6 +301,7 @@ impl LandingGear {
             Some(slot) => {
                 *slot = wheel;
                 self.count += 1;
+                self.reach_m = self.reach();
                 Ok(index)
             }
             None => Err(GearError::TooManyWheels),
@@ -314,6 +319,7 @@ impl LandingGear {
         match self.wheels.get_mut(index) {
             Some(slot) => {
                 *slot = wheel;
+                self.reach_m = self.reach();
                 Ok(())
             }
             None => Err(GearError::TooManyWheels),
@@ -323,6 +329,14 @@ impl LandingGear {
     /// The wheels, in the order added.
     pub fn wheels(&self) -> &[Wheel] {
         self.wheels.get(..self.count).unwrap_or(&[])
+    }
+
+    /// The largest `‖r_i‖₁` of the wheels (0 without wheels).
+    fn reach(&self) -> f64 {
+        self.wheels()
+            .iter()
+            .map(|w| w.position_b_m.abs().sum())
+            .fold(0.0, f64::max)
     }
 
     /// Number of wheels.
@@ -352,6 +366,38 @@ impl LandingGear {
     /// Forces and moments of all wheels on flat ground at NED down-coordinate
     /// `ground_down_m` \[m\] (positive down), for body state `state` and inputs `inputs`.
     pub fn evaluate(
+        &self,
+        state: &GearBodyState,
+        ground_down_m: f64,
+        inputs: &GearInputs,
+    ) -> GearOutput {
+        if self.clear_of(state, ground_down_m) {
+            GearOutput {
+                count: self.count.min(MAX_WHEELS),
+                weight_on_wheels: 0.0 > self.weight_on_wheels_threshold_n,
+                ..GearOutput::default()
+            }
+        } else {
+            self.contacts(state, ground_down_m, inputs)
+        }
+    }
+
+    /// True when no wheel can touch the ground, so that [`Self::contacts`] would skip every
+    /// one: even the farthest reach along the down direction `d` (the third row of `C_nb`)
+    /// stays above it, `|d·r_i| ≤ ‖d‖∞ ‖r_i‖₁ ≤ ‖d‖∞ reach`. The relative margin covers
+    /// the rounding of the dot products, the absolute one that of the subtractions; NaN or
+    /// infinite inputs give false.
+    fn clear_of(&self, state: &GearBodyState, ground_down_m: f64) -> bool {
+        let c = &state.c_nb;
+        let down_max = c[(2, 0)].abs().max(c[(2, 1)].abs()).max(c[(2, 2)].abs());
+        let z_m = state.pos_ned_m.z;
+        let reach_m =
+            down_max * self.reach_m * (1.0 + 1.0e-9) + 1.0e-9 * (ground_down_m.abs() + z_m.abs());
+        ground_down_m - z_m > reach_m && reach_m < f64::INFINITY
+    }
+
+    /// [`Self::evaluate`] wheel by wheel.
+    fn contacts(
         &self,
         state: &GearBodyState,
         ground_down_m: f64,
@@ -1026,6 +1072,144 @@ mod tests {
         assert!(
             !t.evaluate(&level_at(-Z_GEAR_M + 0.01), 0.0, &GearInputs::default())
                 .weight_on_wheels
+        );
+    }
+
+    /// Every output of a gear as bits, in a fixed order.
+    fn output_bits(o: &GearOutput) -> [u64; 32] {
+        let mut b = [0u64; 32];
+        let values = o
+            .force_b_n
+            .iter()
+            .chain(o.moment_b_nm.iter())
+            .chain(o.normal_force_n.iter())
+            .chain(o.penetration_m.iter())
+            .chain(o.friction_force_n.iter());
+        for (slot, v) in b.iter_mut().zip(values) {
+            *slot = v.to_bits();
+        }
+        b[30] = o.count as u64;
+        b[31] = o.weight_on_wheels as u64;
+        b
+    }
+
+    #[test]
+    fn the_airborne_shortcut_gives_the_wheel_by_wheel_answer_to_the_bit() {
+        let mut rng = Lcg(0x005e_ed0f_9ea2);
+        let (mut clear, mut touching, mut near_and_clear) = (0, 0, 0);
+        for case in 0..4000 {
+            // A gear of 1..=MAX_WHEELS wheels anywhere within a few metres, one of them
+            // replaced afterwards (the reach must follow `set_wheel` too).
+            let n = 1 + case % MAX_WHEELS;
+            let mut g = LandingGear::new();
+            g.weight_on_wheels_threshold_n = if case % 7 == 0 { -1.0 } else { 50.0 };
+            // Every fifth gear on the body z axis and level, where the bound is exact.
+            let on_axis = case % 5 == 0;
+            let wheel = |rng: &mut Lcg| {
+                let r = if on_axis {
+                    Vector3::new(0.0, 0.0, rng.range(0.1, 3.0))
+                } else {
+                    Vector3::new(
+                        rng.range(-4.0, 4.0),
+                        rng.range(-4.0, 4.0),
+                        rng.range(-1.0, 3.0),
+                    )
+                };
+                Wheel::new(r, rng.range(1.0e3, 1.0e5), rng.range(0.0, 5.0e3))
+            };
+            for _ in 0..n {
+                g.add_wheel(wheel(&mut rng)).unwrap();
+            }
+            g.set_wheel(case % n, wheel(&mut rng)).unwrap();
+
+            let c_nb = if on_axis {
+                Matrix3::identity()
+            } else {
+                dcm(
+                    rng.range(-3.2, 3.2),
+                    rng.range(-1.6, 1.6),
+                    rng.range(-3.2, 3.2),
+                )
+            };
+            let ground_down_m = if case % 3 == 0 {
+                0.0
+            } else {
+                rng.range(-500.0, 500.0)
+            };
+            // The lowest contact point's exact height decides; put it within ±1 mm of the
+            // ground in most cases, far above it in the rest.
+            let lowest_m = g
+                .wheels()
+                .iter()
+                .map(|w| (c_nb * w.position_b_m).z)
+                .fold(f64::NEG_INFINITY, f64::max);
+            let gap_m = match case % 4 {
+                0 => rng.range(0.01, 200.0),
+                1 => rng.range(-1.0e-12, 1.0e-12),
+                _ => rng.range(-1.0e-3, 1.0e-3),
+            };
+            let s = state(
+                Vector3::new(
+                    rng.range(-9.0, 9.0),
+                    rng.range(-9.0, 9.0),
+                    ground_down_m - lowest_m - gap_m,
+                ),
+                c_nb,
+                Vector3::new(
+                    rng.range(-20.0, 20.0),
+                    rng.range(-20.0, 20.0),
+                    rng.range(-5.0, 5.0),
+                ),
+                Vector3::new(
+                    rng.range(-1.0, 1.0),
+                    rng.range(-1.0, 1.0),
+                    rng.range(-1.0, 1.0),
+                ),
+            );
+            let inputs = GearInputs {
+                steer_rad: [rng.range(-0.5, 0.5); MAX_WHEELS],
+                brake: [rng.range(0.0, 1.0); MAX_WHEELS],
+            };
+            let fast = g.evaluate(&s, ground_down_m, &inputs);
+            let slow = g.contacts(&s, ground_down_m, &inputs);
+            assert_eq!(output_bits(&fast), output_bits(&slow), "case {case}: {s:?}");
+            if g.clear_of(&s, ground_down_m) {
+                clear += 1;
+                if gap_m < 2.0e-3 {
+                    near_and_clear += 1;
+                }
+            }
+            if slow.penetration_m.iter().any(|&d| d > 0.0) {
+                touching += 1;
+            }
+        }
+        // A rounding corner the margins are for (found by search): the down row
+        // `(m, 0, m)` makes the bound `m (a + b)` tight, and the dot product rounds above
+        // it, so the wheel touches by 4e-16 m although the clearance equals the bound
+        // plus one ulp.
+        let m = 0.941_204_296_320_732;
+        let mut g = LandingGear::new();
+        g.add_wheel(Wheel::new(
+            Vector3::new(2.054_938_167_602_133_4, 0.0, 2.090_191_428_467_161),
+            1.0e5,
+            1.0e3,
+        ))
+        .unwrap();
+        let s = state(
+            Vector3::new(0.0, 0.0, -3.901_413_784_626_640_3),
+            Matrix3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, m, 0.0, m),
+            Vector3::zeros(),
+            Vector3::zeros(),
+        );
+        let slow = g.contacts(&s, 0.0, &GearInputs::default());
+        assert!(slow.penetration_m[0] > 0.0);
+        let fast = g.evaluate(&s, 0.0, &GearInputs::default());
+        assert_eq!(output_bits(&fast), output_bits(&slow));
+
+        // Both paths were taken, the shortcut also close to the ground.
+        assert!(
+            clear > 500 && touching > 1000 && near_and_clear > 50,
+            "{clear} {touching} {near_and_clear}"
         );
     }
 }
