@@ -12,9 +12,10 @@ message counts against the summary's statistics, the metadata records and a few 
 for the synthetic log (metadata ``run.generator == "synthetic"``) the values are checked
 against the formulas of ``sim_cli::log_mcap::synthetic_state``.
 
-Log format 2: ``/state``, ``/forces``, ``/actuators``, ``/sensors``, ``/pilot`` and
-``/controller`` are protobuf (decoded here with ``mcap-protobuf-support``, PyPI ``mcap-protobuf-support``),
-the other channels JSON.
+Log format 3: ``/state``, ``/forces``, ``/actuators``, ``/sensors``, ``/pilot``,
+``/controller``, ``/tf`` and ``/pose`` are protobuf (decoded here with
+``mcap-protobuf-support``, PyPI ``mcap-protobuf-support``; ``/tf`` and ``/pose`` with
+Foxglove's schemas, whose time is a ``google.protobuf.Timestamp``), ``/events`` JSON.
 """
 
 from __future__ import annotations
@@ -45,7 +46,16 @@ SCHEMAS = {
     "/pose": "foxglove.PoseInFrame",
 }
 
-PROTOBUF = {"/state", "/forces", "/actuators", "/sensors", "/pilot", "/controller"}
+PROTOBUF = {
+    "/state",
+    "/forces",
+    "/actuators",
+    "/sensors",
+    "/pilot",
+    "/controller",
+    "/tf",
+    "/pose",
+}
 
 Decoded = Tuple[str, int, Dict[str, Any]]
 
@@ -123,6 +133,10 @@ def test_channels_and_schemas(summary: Any) -> None:
             files = FileDescriptorSet.FromString(schema.data).file
             declared = {f"{fd.package}.{m.name}" for fd in files for m in fd.message_type}
             assert schema.name in declared, ch.topic
+            # Every file a file imports comes before it in the set.
+            names = [fd.name for fd in files]
+            for k, fd in enumerate(files):
+                assert set(fd.dependency) <= set(names[:k]), (ch.topic, fd.name)
         else:
             assert schema.encoding == "jsonschema", ch.topic
             assert ch.message_encoding == "json", ch.topic
@@ -150,7 +164,7 @@ def test_counts_match_the_statistics(summary: Any, messages: List[Decoded]) -> N
 
 def test_metadata(metadata: Dict[str, Dict[str, str]]) -> None:
     assert {"tiltsim", "scenario", "aircraft", "run"} <= set(metadata)
-    assert metadata["tiltsim"]["log_format"] == "2"
+    assert metadata["tiltsim"]["log_format"] == "3"
     assert metadata["tiltsim"]["version"]
     assert {"path", "text"} <= set(metadata["scenario"])
     assert {"path", "text"} <= set(metadata["aircraft"])
@@ -159,13 +173,22 @@ def test_metadata(metadata: Dict[str, Dict[str, str]]) -> None:
 def test_values(messages: List[Decoded], metadata: Dict[str, Dict[str, str]]) -> None:
     states = [(t, m) for topic, t, m in messages if topic == "/state"]
     tfs = {t: m for topic, t, m in messages if topic == "/tf"}
+    poses = {t: m for topic, t, m in messages if topic == "/pose"}
     synthetic = metadata.get("run", {}).get("generator") == "synthetic"
     for log_time, m in states[:: max(1, len(states) // 50)]:
         assert m["time_s"] == pytest.approx(log_time * 1e-9, abs=1e-9)
         assert math.fsum(q * q for q in m["q_nb"]) == pytest.approx(1.0, abs=1e-9)
         tf = tfs[log_time]
         assert (tf["parent_frame_id"], tf["child_frame_id"]) == ("world", "base_link")
-        assert tf["timestamp"]["sec"] * 10**9 + tf["timestamp"]["nsec"] == log_time
+        # google.protobuf.Timestamp, in the proto3 JSON mapping an RFC 3339 string.
+        from google.protobuf.timestamp_pb2 import Timestamp
+
+        stamp = Timestamp()
+        stamp.FromJsonString(tf["timestamp"])
+        assert stamp.seconds * 10**9 + stamp.nanos == log_time
+        pose = poses[log_time]
+        assert pose["timestamp"] == tf["timestamp"] and pose["frame_id"] == "world"
+        assert pose["pose"] == {"position": tf["translation"], "orientation": tf["rotation"]}
         n, e, d = m["pos_ned_m"]
         tr = tf["translation"]
         assert (tr["x"], tr["y"], tr["z"]) == pytest.approx((e, n, -d))

@@ -385,8 +385,18 @@ def test_read_log_errors(tmp_path: Path) -> None:
 # --- the log, opened with the official MCAP reader ---------------------------------------
 
 
-# Log format 2: these channels are protobuf, the others JSON.
-PROTOBUF_TOPICS = {"/state", "/forces", "/actuators", "/sensors", "/pilot", "/controller"}
+# Log format 3: these channels are protobuf (/tf and /pose with Foxglove's schemas), the
+# others JSON.
+PROTOBUF_TOPICS = {
+    "/state",
+    "/forces",
+    "/actuators",
+    "/sensors",
+    "/pilot",
+    "/controller",
+    "/tf",
+    "/pose",
+}
 
 
 def _proto_message(schema: Any) -> Any:
@@ -499,6 +509,19 @@ def test_official_reader_values(official: Dict[str, Any], result: tiltsim.RunRes
             assert math.degrees(d["tilt_rad"][j - 1]) == pytest.approx(
                 result[f"tilt_deg_{j}"][i], abs=1e-9
             )
+    # /tf: Foxglove's world (ENU) from the state's NED position, stamped with the log time
+    # (a google.protobuf.Timestamp, an RFC 3339 string in the proto3 JSON mapping).
+    from google.protobuf.timestamp_pb2 import Timestamp
+
+    tfs = [(m, d) for topic, m, _s, d in official["messages"] if topic == "/tf"]
+    assert len(tfs) == len(result)
+    for i, (message, d) in enumerate(tfs):
+        assert (d["parent_frame_id"], d["child_frame_id"]) == ("world", "base_link")
+        assert d["translation"]["y"] == result["north_m"][i]
+        assert d["translation"]["z"] == -result["down_m"][i]
+        stamp = Timestamp()
+        stamp.FromJsonString(d["timestamp"])
+        assert stamp.seconds * 10**9 + stamp.nanos == message.log_time, i
     # Every field is a double or a list of doubles, as its descriptor declares.
     for f in fields:
         value = states[0][2][f.name]
@@ -512,7 +535,7 @@ def test_official_reader_values(official: Dict[str, Any], result: tiltsim.RunRes
 def test_official_reader_metadata(official: Dict[str, Any], result: tiltsim.RunResult) -> None:
     meta = official["metadata"]
     assert {"tiltsim", "scenario", "aircraft", "run"} <= set(meta)
-    assert meta["tiltsim"]["log_format"] == "2"
+    assert meta["tiltsim"]["log_format"] == "3"
     assert meta["tiltsim"]["version"] == tiltsim.__version__
     assert meta["scenario"]["text"] == result.scenario_text
     assert meta["scenario"]["path"] == result.scenario_path

@@ -2,17 +2,22 @@
 //! self-describing schema, so that Foxglove, the `mcap` command line tool and any MCAP
 //! reader can open them without tiltsim:
 //! - the channels written at the logging rate (`/state`, `/forces`, `/actuators`,
-//!   `/sensors`, `/pilot`, `/controller`) are **protobuf** (`protobuf` schema and message
-//!   encoding): the schema is a `FileDescriptorSet` of one file `tiltsim.proto`
-//!   (package `tiltsim`, [`proto_schema`], field tables such as [`STATE_TYPE`], wire
-//!   format in [`crate::protobuf_wire`]). Numbers are IEEE doubles as computed, NaN and
-//!   ±inf included; every field is written, zeros too.
-//! - the others (`/events`, `/tf`, `/pose`, channels declared with
-//!   [`LogOptions::channel`]) are **JSON** with a JSON Schema (`jsonschema`, `json`).
+//!   `/sensors`, `/pilot`, `/controller`, `/tf`, `/pose`) are **protobuf** (`protobuf`
+//!   schema and message encoding): the schema of tiltsim's channels is a
+//!   `FileDescriptorSet` of one file `tiltsim.proto` (package `tiltsim`,
+//!   [`proto_schema`], field tables such as [`STATE_TYPE`], wire format in
+//!   [`crate::protobuf_wire`]); `/tf` and `/pose` have Foxglove's own schemas
+//!   ([`frame_transform_schema`], [`pose_in_frame_schema`]: the files
+//!   `foxglove/FrameTransform.proto`, `foxglove/PoseInFrame.proto` and those they import,
+//!   `google/protobuf/timestamp.proto` among them). Numbers are IEEE doubles as computed,
+//!   NaN and ±inf included; every field is written, zeros too.
+//! - the others (`/events`, channels declared with [`LogOptions::channel`]) are **JSON**
+//!   with a JSON Schema (`jsonschema`, `json`).
 //!
 //! Binary doubles make the messages about half the size of their JSON text and cost
 //! almost nothing to format; [`crate::read_mcap`] decodes both encodings into the same
-//! columns.
+//! columns (`/tf`'s time as `timestamp.seconds` and `timestamp.nanos`, the fields of
+//! `google.protobuf.Timestamp`).
 //!
 //! # Layout of a log
 //! - **Header** (`library` = `tiltsim <version>`), then every schema and channel (in a
@@ -65,7 +70,9 @@
 //! `q_F = (0, 1, 0, 0)`, which is `(w,x,y,z) = ((w+z), (x+y), (x-y), (w-z)) / √2` of
 //! `q_nb = (w,x,y,z)`. Foxglove writes quaternions as `{x, y, z, w}`.
 use crate::error::{Error, Result};
-use crate::protobuf_wire::{file_descriptor_set, Encoder, Field, Kind, MessageType};
+use crate::protobuf_wire::{
+    file_descriptor_set, file_descriptor_set_of, Encoder, Field, Kind, MessageType, ProtoFile,
+};
 use mcap::records::{MessageHeader, Metadata};
 use mcap::{McapError, WriteOptions, Writer};
 use serde::ser::{SerializeMap, Serializer};
@@ -78,15 +85,18 @@ use std::path::{Path, PathBuf};
 
 /// Version of the log layout (channels, schemas, metadata names) written in the `tiltsim`
 /// metadata record. Raised when a field is renamed or removed or an encoding changes
-/// (2: the channels written at the logging rate in protobuf; 1 had every channel in JSON).
-pub const LOG_FORMAT: &str = "2";
+/// (3: `/tf` and `/pose` in protobuf with Foxglove's schemas, their time a
+/// `google.protobuf.Timestamp`; 2: the other channels written at the logging rate in
+/// protobuf, `/tf` and `/pose` in JSON with `timestamp.sec`/`nsec`; 1 had every channel in
+/// JSON).
+pub const LOG_FORMAT: &str = "3";
 
 /// Schema encoding of the JSON channels.
 pub const SCHEMA_ENCODING: &str = "jsonschema";
 /// Message encoding of the JSON channels.
 pub const MESSAGE_ENCODING: &str = "json";
 /// Schema encoding of the protobuf channels (`/state`, `/forces`, `/actuators`,
-/// `/sensors`, `/pilot`, `/controller`): a serialized `FileDescriptorSet`.
+/// `/sensors`, `/pilot`, `/controller`, `/tf`, `/pose`): a serialized `FileDescriptorSet`.
 pub const PROTO_SCHEMA_ENCODING: &str = "protobuf";
 /// Message encoding of the protobuf channels.
 pub const PROTO_MESSAGE_ENCODING: &str = "protobuf";
@@ -553,20 +563,22 @@ impl RunLog {
                 ),
             });
         }
-        let mut json_channels: Vec<(&str, &str, Value)> = Vec::new();
         if opts.frames {
-            json_channels.push((
-                topic::TF,
-                "foxglove.FrameTransform",
-                frame_transform_schema(),
-            ));
-            json_channels.push((topic::POSE, "foxglove.PoseInFrame", pose_in_frame_schema()));
+            for (topic, name, data) in [
+                (topic::TF, FRAME_TRANSFORM_NAME, frame_transform_schema()),
+                (topic::POSE, POSE_IN_FRAME_NAME, pose_in_frame_schema()),
+            ] {
+                declared.push((
+                    topic.into(),
+                    name.into(),
+                    PROTO_SCHEMA_ENCODING,
+                    data,
+                    false,
+                ));
+            }
         }
         for (topic, name, schema) in &opts.extra_channels {
-            json_channels.push((topic, name, schema.clone()));
-        }
-        for (topic, name, schema) in json_channels {
-            let data = json_schema(topic, &schema)?;
+            let data = json_schema(topic, schema)?;
             declared.push((topic.into(), name.into(), SCHEMA_ENCODING, data, true));
         }
 
@@ -666,39 +678,40 @@ impl RunLog {
         self.log_proto(STATE, t_s, state)?;
         if self.frames {
             let t_ns = self.time_ns(t_s)?;
-            let stamp = Stamp {
-                sec: (t_ns / 1_000_000_000) as u32,
-                nsec: (t_ns % 1_000_000_000) as u32,
-            };
+            // Below 1.8e10 s (`time_ns`), so both parts fit their fields.
+            let (seconds, nanos) = ((t_ns / 1_000_000_000) as i64, (t_ns % 1_000_000_000) as i64);
             let (p, q) = to_foxglove_pose(state.pos_ned_m, state.q_nb);
-            let translation = Xyz {
-                x: p[0],
-                y: p[1],
-                z: p[2],
+            let stamp = |e: &mut Encoder<'_>| {
+                e.int(1, seconds);
+                e.int(2, nanos);
             };
-            let rotation = Xyzw {
-                x: q[0],
-                y: q[1],
-                z: q[2],
-                w: q[3],
+            let xyz = |e: &mut Encoder<'_>| {
+                for (k, v) in p.into_iter().enumerate() {
+                    e.double(k as u32 + 1, v);
+                }
             };
-            let tf = FrameTransformMsg {
-                timestamp: stamp,
-                parent_frame_id: WORLD_FRAME,
-                child_frame_id: BODY_FRAME,
-                translation,
-                rotation,
+            let xyzw = |e: &mut Encoder<'_>| {
+                for (k, v) in q.into_iter().enumerate() {
+                    e.double(k as u32 + 1, v);
+                }
             };
-            self.write_serialized(TF, t_ns, &tf)?;
-            let pose = PoseInFrameMsg {
-                timestamp: stamp,
-                frame_id: WORLD_FRAME,
-                pose: PoseMsg {
-                    position: translation,
-                    orientation: rotation,
-                },
-            };
-            self.write_serialized(POSE, t_ns, &pose)?;
+            // foxglove.FrameTransform
+            self.write_encoded(TF, t_ns, |e| {
+                e.message(1, stamp);
+                e.text(2, WORLD_FRAME);
+                e.text(3, BODY_FRAME);
+                e.message(4, xyz);
+                e.message(5, xyzw);
+            })?;
+            // foxglove.PoseInFrame
+            self.write_encoded(POSE, t_ns, |e| {
+                e.message(1, stamp);
+                e.text(2, WORLD_FRAME);
+                e.message(3, |pose| {
+                    pose.message(1, xyz);
+                    pose.message(2, xyzw);
+                });
+            })?;
         }
         Ok(())
     }
@@ -861,11 +874,22 @@ impl RunLog {
 
     fn log_proto(&mut self, slot: usize, t_s: f64, rec: &impl ProtoRecord) -> Result<()> {
         let t_ns = self.time_ns(t_s)?;
+        self.write_encoded(slot, t_ns, |e| {
+            e.double(1, t_s);
+            rec.encode(e);
+        })
+    }
+
+    /// Writes the protobuf message `body` encodes on channel `slot`.
+    fn write_encoded(
+        &mut self,
+        slot: usize,
+        t_ns: u64,
+        body: impl FnOnce(&mut Encoder<'_>),
+    ) -> Result<()> {
         let mut buf = std::mem::take(&mut self.buf);
         buf.clear();
-        let mut e = Encoder::new(&mut buf);
-        e.double(1, t_s);
-        rec.encode(&mut e);
+        body(&mut Encoder::new(&mut buf));
         let result = self.write_raw(slot, t_ns, &buf);
         self.buf = buf;
         result
@@ -976,49 +1000,6 @@ impl Serialize for NamedValues<'_> {
 struct EventMsg<'a> {
     kind: EventKind,
     text: &'a str,
-}
-
-#[derive(Serialize, Clone, Copy)]
-struct Stamp {
-    sec: u32,
-    nsec: u32,
-}
-
-#[derive(Serialize, Clone, Copy)]
-struct Xyz {
-    x: f64,
-    y: f64,
-    z: f64,
-}
-
-#[derive(Serialize, Clone, Copy)]
-struct Xyzw {
-    x: f64,
-    y: f64,
-    z: f64,
-    w: f64,
-}
-
-#[derive(Serialize)]
-struct FrameTransformMsg<'a> {
-    timestamp: Stamp,
-    parent_frame_id: &'a str,
-    child_frame_id: &'a str,
-    translation: Xyz,
-    rotation: Xyzw,
-}
-
-#[derive(Serialize)]
-struct PoseMsg {
-    position: Xyz,
-    orientation: Xyzw,
-}
-
-#[derive(Serialize)]
-struct PoseInFrameMsg<'a> {
-    timestamp: Stamp,
-    frame_id: &'a str,
-    pose: PoseMsg,
 }
 
 // ---------------------------------------------------------------------------------------
@@ -1301,83 +1282,136 @@ fn event_schema() -> Value {
     s
 }
 
-fn stamp_schema(desc: &str) -> Value {
-    json!({
-        "type": "object",
-        "title": "time",
-        "description": desc,
-        "properties": {
-            "sec": {"type": "integer", "minimum": 0},
-            "nsec": {"type": "integer", "minimum": 0, "maximum": 999_999_999}
-        }
-    })
+/// Schema name of `/tf`.
+const FRAME_TRANSFORM_NAME: &str = "foxglove.FrameTransform";
+/// Schema name of `/pose`.
+const POSE_IN_FRAME_NAME: &str = "foxglove.PoseInFrame";
+
+/// `google.protobuf.Timestamp` (Foxglove's time type): here the simulation time.
+pub static TIMESTAMP_TYPE: MessageType = MessageType {
+    name: "Timestamp",
+    fields: &[
+        field("seconds", 1, Kind::Int64),
+        field("nanos", 2, Kind::Int32),
+    ],
+};
+
+/// `foxglove.Vector3` \[m\].
+pub static VECTOR3_TYPE: MessageType = MessageType {
+    name: "Vector3",
+    fields: &[
+        field("x", 1, Kind::Double),
+        field("y", 2, Kind::Double),
+        field("z", 3, Kind::Double),
+    ],
+};
+
+/// `foxglove.Quaternion` (`x, y, z, w`).
+pub static QUATERNION_TYPE: MessageType = MessageType {
+    name: "Quaternion",
+    fields: &[
+        field("x", 1, Kind::Double),
+        field("y", 2, Kind::Double),
+        field("z", 3, Kind::Double),
+        field("w", 4, Kind::Double),
+    ],
+};
+
+/// `foxglove.Pose`.
+pub static POSE_TYPE: MessageType = MessageType {
+    name: "Pose",
+    fields: &[
+        field("position", 1, Kind::Message(&VECTOR3_TYPE)),
+        field("orientation", 2, Kind::Message(&QUATERNION_TYPE)),
+    ],
+};
+
+/// `foxglove.FrameTransform` (`/tf`: `world` → `base_link`).
+pub static FRAME_TRANSFORM_TYPE: MessageType = MessageType {
+    name: "FrameTransform",
+    fields: &[
+        field("timestamp", 1, Kind::Message(&TIMESTAMP_TYPE)),
+        field("parent_frame_id", 2, Kind::Text),
+        field("child_frame_id", 3, Kind::Text),
+        field("translation", 4, Kind::Message(&VECTOR3_TYPE)),
+        field("rotation", 5, Kind::Message(&QUATERNION_TYPE)),
+    ],
+};
+
+/// `foxglove.PoseInFrame` (`/pose`, in `world`).
+pub static POSE_IN_FRAME_TYPE: MessageType = MessageType {
+    name: "PoseInFrame",
+    fields: &[
+        field("timestamp", 1, Kind::Message(&TIMESTAMP_TYPE)),
+        field("frame_id", 2, Kind::Text),
+        field("pose", 3, Kind::Message(&POSE_TYPE)),
+    ],
+};
+
+const TIMESTAMP_FILE: ProtoFile<'static> = ProtoFile {
+    name: "google/protobuf/timestamp.proto",
+    package: "google.protobuf",
+    dependencies: &[],
+    types: &[&TIMESTAMP_TYPE],
+};
+const VECTOR3_FILE: ProtoFile<'static> = ProtoFile {
+    name: "foxglove/Vector3.proto",
+    package: "foxglove",
+    dependencies: &[],
+    types: &[&VECTOR3_TYPE],
+};
+const QUATERNION_FILE: ProtoFile<'static> = ProtoFile {
+    name: "foxglove/Quaternion.proto",
+    package: "foxglove",
+    dependencies: &[],
+    types: &[&QUATERNION_TYPE],
+};
+
+/// The schema data of `/tf`: Foxglove's `foxglove/FrameTransform.proto` after the files it
+/// imports.
+pub fn frame_transform_schema() -> Vec<u8> {
+    file_descriptor_set_of(&[
+        TIMESTAMP_FILE,
+        VECTOR3_FILE,
+        QUATERNION_FILE,
+        ProtoFile {
+            name: "foxglove/FrameTransform.proto",
+            package: "foxglove",
+            dependencies: &[
+                "foxglove/Quaternion.proto",
+                "foxglove/Vector3.proto",
+                "google/protobuf/timestamp.proto",
+            ],
+            types: &[&FRAME_TRANSFORM_TYPE],
+        },
+    ])
 }
 
-fn vector3_schema(desc: &str) -> Value {
-    json!({
-        "title": "foxglove.Vector3",
-        "description": desc,
-        "type": "object",
-        "properties": {
-            "x": {"type": "number", "description": "x [m]"},
-            "y": {"type": "number", "description": "y [m]"},
-            "z": {"type": "number", "description": "z [m]"}
-        }
-    })
-}
-
-fn quaternion_schema(desc: &str) -> Value {
-    json!({
-        "title": "foxglove.Quaternion",
-        "description": desc,
-        "type": "object",
-        "properties": {
-            "x": {"type": "number", "description": "x value"},
-            "y": {"type": "number", "description": "y value"},
-            "z": {"type": "number", "description": "z value"},
-            "w": {"type": "number", "description": "w value"}
-        }
-    })
-}
-
-fn frame_transform_schema() -> Value {
-    json!({
-        "title": "foxglove.FrameTransform",
-        "description": "transform world (ENU) → base_link (aircraft FLU)",
-        "type": "object",
-        "properties": {
-            "timestamp": stamp_schema("simulation time"),
-            "parent_frame_id": {"type": "string", "description": "parent frame (world)"},
-            "child_frame_id": {"type": "string", "description": "child frame (base_link)"},
-            "translation": vector3_schema("position of base_link in world"),
-            "rotation": quaternion_schema("orientation of base_link in world")
-        }
-    })
-}
-
-fn pose_in_frame_schema() -> Value {
-    json!({
-        "title": "foxglove.PoseInFrame",
-        "description": "the aircraft's pose in world (ENU), body axes FLU",
-        "type": "object",
-        "properties": {
-            "timestamp": stamp_schema("simulation time"),
-            "frame_id": {"type": "string", "description": "frame of the pose (world)"},
-            "pose": {
-                "title": "foxglove.Pose",
-                "description": "position and orientation",
-                "type": "object",
-                "properties": {
-                    "position": vector3_schema("position in world"),
-                    "orientation": quaternion_schema("orientation in world")
-                }
-            }
-        }
-    })
+/// The schema data of `/pose`: Foxglove's `foxglove/PoseInFrame.proto` after the files it
+/// imports.
+pub fn pose_in_frame_schema() -> Vec<u8> {
+    file_descriptor_set_of(&[
+        TIMESTAMP_FILE,
+        VECTOR3_FILE,
+        QUATERNION_FILE,
+        ProtoFile {
+            name: "foxglove/Pose.proto",
+            package: "foxglove",
+            dependencies: &["foxglove/Quaternion.proto", "foxglove/Vector3.proto"],
+            types: &[&POSE_TYPE],
+        },
+        ProtoFile {
+            name: "foxglove/PoseInFrame.proto",
+            package: "foxglove",
+            dependencies: &["foxglove/Pose.proto", "google/protobuf/timestamp.proto"],
+            types: &[&POSE_IN_FRAME_TYPE],
+        },
+    ])
 }
 
 /// The JSON Schema of a standard JSON channel, by topic (`None` for other topics and for
-/// the protobuf channels, whose schema is [`proto_schema`]).
+/// the protobuf channels, whose schemas are [`proto_schema`], [`frame_transform_schema`]
+/// and [`pose_in_frame_schema`]).
 pub fn standard_schema(topic: &str) -> Option<(&'static str, Value)> {
     STANDARD
         .iter()
@@ -1385,11 +1419,6 @@ pub fn standard_schema(topic: &str) -> Option<(&'static str, Value)> {
         .and_then(|s| match s.2 {
             Encoding::Json(schema) => Some((s.1, schema())),
             Encoding::Proto => None,
-        })
-        .or_else(|| match topic {
-            topic::TF => Some(("foxglove.FrameTransform", frame_transform_schema())),
-            topic::POSE => Some(("foxglove.PoseInFrame", pose_in_frame_schema())),
-            _ => None,
         })
 }
 
@@ -1594,9 +1623,78 @@ mod tests {
             topic::SENSORS,
             topic::PILOT,
             topic::CONTROLLER,
+            topic::TF,
+            topic::POSE,
         ] {
             assert!(standard_schema(t).is_none(), "{t} is a protobuf channel");
         }
+    }
+
+    /// `/tf` and `/pose` decode with their own schemas (Foxglove's message and field
+    /// names and numbers, the timestamp a `google.protobuf.Timestamp`) to the pose of the
+    /// state; seconds beyond 32 bits need the int64 field.
+    #[test]
+    fn frames_decode_with_foxglove_schemas() {
+        let dir = std::env::temp_dir().join(format!("tiltsim-frames-{}", std::process::id()));
+        let p = dir.join("f.mcap");
+        let mut log = RunLog::create(&p, &RunMetadata::default()).unwrap();
+        let state = StateRecord {
+            pos_ned_m: [1.0, 2.0, -3.0],
+            q_nb: [0.5, 0.5, -0.5, 0.5],
+            ..Default::default()
+        };
+        // 2³² + 2 s: exact in nanoseconds, its seconds beyond 32 bits.
+        for t_s in [1.25, 4_294_967_298.0] {
+            log.log_state(t_s, &state).unwrap();
+        }
+        log.finish().unwrap();
+        let read = crate::read_mcap::read_log(&p).unwrap();
+        let _ = std::fs::remove_dir_all(&dir);
+
+        let (t, q) = to_foxglove_pose(state.pos_ned_m, state.q_nb);
+        let (tf, pose) = (
+            read.channel(topic::TF).unwrap(),
+            read.channel(topic::POSE).unwrap(),
+        );
+        assert_eq!(
+            (tf.schema_name.as_str(), tf.message_encoding.as_str()),
+            (FRAME_TRANSFORM_NAME, PROTO_MESSAGE_ENCODING)
+        );
+        assert_eq!(pose.schema_name, POSE_IN_FRAME_NAME);
+        for c in [tf, pose] {
+            assert_eq!(c.undecoded, 0);
+            let seconds = c.field("timestamp.seconds").unwrap();
+            assert_eq!(seconds, [1.0, 4_294_967_298.0]);
+            assert_eq!(c.field("timestamp.nanos").unwrap(), [250_000_000.0, 0.0]);
+        }
+        for (k, a) in ["x", "y", "z"].iter().enumerate() {
+            assert_eq!(tf.field(&format!("translation.{a}")).unwrap(), [t[k]; 2]);
+            assert_eq!(
+                pose.field(&format!("pose.position.{a}")).unwrap(),
+                [t[k]; 2]
+            );
+        }
+        for (k, a) in ["x", "y", "z", "w"].iter().enumerate() {
+            assert_eq!(tf.field(&format!("rotation.{a}")).unwrap(), [q[k]; 2]);
+            let orientation = pose.field(&format!("pose.orientation.{a}")).unwrap();
+            assert_eq!(orientation, [q[k]; 2]);
+        }
+        assert_eq!(tf.text["parent_frame_id"], [WORLD_FRAME; 2]);
+        assert_eq!(tf.text["child_frame_id"], [BODY_FRAME; 2]);
+        assert_eq!(pose.text["frame_id"], [WORLD_FRAME; 2]);
+
+        // Each schema declares its types under their own packages.
+        let tf_schema = crate::protobuf_wire::Schema::parse(&frame_transform_schema()).unwrap();
+        let pose_schema = crate::protobuf_wire::Schema::parse(&pose_in_frame_schema()).unwrap();
+        for name in [
+            "google.protobuf.Timestamp",
+            "foxglove.Vector3",
+            "foxglove.Quaternion",
+        ] {
+            assert!(tf_schema.has(name) && pose_schema.has(name), "{name}");
+        }
+        assert!(tf_schema.has(FRAME_TRANSFORM_NAME) && !tf_schema.has("tiltsim.Timestamp"));
+        assert!(pose_schema.has("foxglove.Pose") && pose_schema.has(POSE_IN_FRAME_NAME));
     }
 
     /// A protobuf record decoded with the log's own schema is the record's JSON (the

@@ -14,10 +14,14 @@
 //! 32-bit numbers, and skips unknown fields, as any protobuf reader does.
 //!
 //! # Descriptors
-//! A schema is one `.proto` file (`proto3`, package `tiltsim`) holding every
-//! [`MessageType`] passed to [`file_descriptor_set`]; a channel's schema name is the full
-//! name of its message (`tiltsim.State`). Readers that decode protobuf (Foxglove, the
-//! `mcap` tools, Python's `mcap-protobuf-support`) build the message class from it.
+//! A schema is a set of `.proto` files (`proto3`): [`file_descriptor_set`] makes one file
+//! of package `tiltsim` holding every [`MessageType`] passed to it;
+//! [`file_descriptor_set_of`] makes several [`ProtoFile`]s of any packages, each naming
+//! the files it imports (as `foxglove/FrameTransform.proto` imports
+//! `google/protobuf/timestamp.proto`), listed after them. A channel's schema name is the
+//! full name of its message (`tiltsim.State`, `foxglove.FrameTransform`). Readers that
+//! decode protobuf (Foxglove, the `mcap` tools, Python's `mcap-protobuf-support`) build the
+//! message class from it.
 use serde_json::{Map, Number, Value};
 use std::collections::BTreeMap;
 
@@ -26,6 +30,10 @@ use std::collections::BTreeMap;
 pub enum Kind {
     /// `double`.
     Double,
+    /// `int64` (varint, two's complement).
+    Int64,
+    /// `int32` (varint, two's complement sign-extended to 64 bits).
+    Int32,
     /// `repeated double` (packed).
     Doubles,
     /// `string`.
@@ -99,6 +107,12 @@ impl<'a> Encoder<'a> {
         put_varint(self.buf, v);
     }
 
+    /// An `int64` or `int32` field (a negative value takes ten bytes, as protobuf writes
+    /// it).
+    pub fn int(&mut self, number: u32, v: i64) {
+        self.varint(number, v as u64);
+    }
+
     /// A `double` field.
     pub fn double(&mut self, number: u32, v: f64) {
         put_tag(self.buf, number, WIRE_I64);
@@ -165,6 +179,8 @@ impl<'a> Encoder<'a> {
 // ---------------------------------------------------------------------------------------
 
 const TYPE_DOUBLE: u64 = 1;
+const TYPE_INT64: u64 = 3;
+const TYPE_INT32: u64 = 5;
 const TYPE_STRING: u64 = 9;
 const TYPE_MESSAGE: u64 = 11;
 const LABEL_OPTIONAL: u64 = 1;
@@ -205,28 +221,58 @@ fn field_descriptor(
     e.text(10, name); // json_name: the field name itself
 }
 
-fn message_descriptor(e: &mut Encoder<'_>, m: &MessageType) {
+/// One `.proto` file of a [`file_descriptor_set_of`].
+#[derive(Clone, Copy, Debug)]
+pub struct ProtoFile<'a> {
+    /// File name (`foxglove/FrameTransform.proto`).
+    pub name: &'a str,
+    /// Package (`foxglove`).
+    pub package: &'a str,
+    /// The files it imports, by name.
+    pub dependencies: &'a [&'a str],
+    /// The message types it declares.
+    pub types: &'a [&'a MessageType],
+}
+
+/// The full name, with the leading dot, of message type `t` of one of `files` (by
+/// identity); types of no file are taken to be of package `own_package`.
+fn full_type_name(t: &MessageType, files: &[ProtoFile<'_>], own_package: &str) -> String {
+    let package = files
+        .iter()
+        .find(|f| f.types.iter().any(|&u| core::ptr::eq(u, t)))
+        .map_or(own_package, |f| f.package);
+    format!(".{package}.{}", t.name)
+}
+
+fn message_descriptor(
+    e: &mut Encoder<'_>,
+    m: &MessageType,
+    package: &str,
+    files: &[ProtoFile<'_>],
+) {
     e.text(1, m.name);
     for f in m.fields {
         e.message(2, |d| {
             let (label, ty, type_name) = match f.kind {
                 Kind::Double => (LABEL_OPTIONAL, TYPE_DOUBLE, String::new()),
+                Kind::Int64 => (LABEL_OPTIONAL, TYPE_INT64, String::new()),
+                Kind::Int32 => (LABEL_OPTIONAL, TYPE_INT32, String::new()),
                 Kind::Doubles => (LABEL_REPEATED, TYPE_DOUBLE, String::new()),
                 Kind::Text => (LABEL_OPTIONAL, TYPE_STRING, String::new()),
                 Kind::Message(t) => (
                     LABEL_OPTIONAL,
                     TYPE_MESSAGE,
-                    format!(".{PACKAGE}.{}", t.name),
+                    full_type_name(t, files, package),
                 ),
                 Kind::Messages(t) => (
                     LABEL_REPEATED,
                     TYPE_MESSAGE,
-                    format!(".{PACKAGE}.{}", t.name),
+                    full_type_name(t, files, package),
                 ),
                 Kind::NamedDoubles => (
                     LABEL_REPEATED,
                     TYPE_MESSAGE,
-                    format!(".{PACKAGE}.{}.{}", m.name, map_entry_name(f.name)),
+                    format!(".{package}.{}.{}", m.name, map_entry_name(f.name)),
                 ),
             };
             field_descriptor(d, f.name, f.number, label, ty, &type_name);
@@ -251,15 +297,33 @@ fn message_descriptor(e: &mut Encoder<'_>, m: &MessageType) {
 /// A serialized `FileDescriptorSet` of one file `file_name` (`proto3`, package
 /// [`PACKAGE`]) declaring `types` (every type a field refers to must be among them).
 pub fn file_descriptor_set(file_name: &str, types: &[&MessageType]) -> Vec<u8> {
+    file_descriptor_set_of(&[ProtoFile {
+        name: file_name,
+        package: PACKAGE,
+        dependencies: &[],
+        types,
+    }])
+}
+
+/// A serialized `FileDescriptorSet` of `files` (`proto3`), in their order (each after the
+/// files it imports). A field's message type is named with the package of the file that
+/// declares it.
+pub fn file_descriptor_set_of(files: &[ProtoFile<'_>]) -> Vec<u8> {
     let mut out = Vec::new();
-    Encoder::new(&mut out).message(1, |f| {
-        f.text(1, file_name);
-        f.text(2, PACKAGE);
-        for t in types {
-            f.message(4, |m| message_descriptor(m, t));
-        }
-        f.text(12, "proto3");
-    });
+    let mut e = Encoder::new(&mut out);
+    for file in files {
+        e.message(1, |f| {
+            f.text(1, file.name);
+            f.text(2, file.package);
+            for d in file.dependencies {
+                f.text(3, d);
+            }
+            for t in file.types {
+                f.message(4, |m| message_descriptor(m, t, file.package, files));
+            }
+            f.text(12, "proto3");
+        });
+    }
     out
 }
 

@@ -163,14 +163,16 @@ fn synthetic_log_reads_back_with_counts_and_values() {
             ));
         }
         let ns = (t * 1e9).round() as u64;
-        assert_eq!(
-            col(&log, topic::TF, "timestamp.sec")[k],
-            (ns / 1_000_000_000) as f64
-        );
-        assert_eq!(
-            col(&log, topic::TF, "timestamp.nsec")[k],
-            (ns % 1_000_000_000) as f64
-        );
+        for t in [topic::TF, topic::POSE] {
+            assert_eq!(
+                col(&log, t, "timestamp.seconds")[k],
+                (ns / 1_000_000_000) as f64
+            );
+            assert_eq!(
+                col(&log, t, "timestamp.nanos")[k],
+                (ns % 1_000_000_000) as f64
+            );
+        }
     }
     let tf = log.channel(topic::TF).unwrap();
     assert!(tf.text["parent_frame_id"].iter().all(|s| s == "world"));
@@ -184,7 +186,7 @@ fn synthetic_log_reads_back_with_counts_and_values() {
         log.metadata["tiltsim"]["version"],
         env!("CARGO_PKG_VERSION")
     );
-    assert_eq!(log.metadata["tiltsim"]["log_format"], "2");
+    assert_eq!(log.metadata["tiltsim"]["log_format"], "3");
     assert_eq!(log.metadata["scenario"]["path"], "synthetic.toml");
     assert!(log.metadata["aircraft"]["text"].contains("mass_kg = 25.0"));
     assert_eq!(log.metadata["run"]["generator"], "synthetic");
@@ -575,7 +577,7 @@ fn sigkill_leaves_a_log_readable_up_to_its_last_chunk() {
     for t in STEP_TOPICS {
         assert_eq!(log.channel(t).unwrap().len(), steps, "{t}");
     }
-    assert_eq!(log.metadata["tiltsim"]["log_format"], "2");
+    assert_eq!(log.metadata["tiltsim"]["log_format"], "3");
 }
 
 /// The interpreter for the official-reader checks: `TILTSIM_PYTHON` or `python3`.
@@ -602,6 +604,8 @@ fn encodings(topic: &str) -> (&'static str, &'static str) {
         topic::SENSORS,
         topic::PILOT,
         topic::CONTROLLER,
+        topic::TF,
+        topic::POSE,
     ]
     .contains(&topic)
     {
@@ -717,6 +721,12 @@ fn official_python_reader_opens_the_log() {
     assert_eq!(tf["parent_frame_id"], "world");
     assert_eq!(tf["child_frame_id"], "base_link");
     assert_eq!(tf["translation"], json!({"x": 5.0, "y": 0.0, "z": 100.0}));
+    // google.protobuf.Timestamp in the proto3 JSON mapping: RFC 3339 (t = 0 here).
+    assert_eq!(tf["timestamp"], "1970-01-01T00:00:00Z");
+    let pose = &v["decoded"]["/pose"][1];
+    assert_eq!(pose["frame_id"], "world");
+    assert_eq!(pose["pose"]["position"], tf["translation"]);
+    assert_eq!(pose["pose"]["orientation"], tf["rotation"]);
     assert_eq!(v["metadata"]["run"]["generator"], "synthetic");
 
     // The pytest file of the Python package, against the same sample.
