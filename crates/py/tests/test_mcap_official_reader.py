@@ -27,35 +27,13 @@ from pathlib import Path
 from typing import Any, Dict, Iterator, List, Tuple
 
 import pytest
+from log_format import LOG_FORMAT, PROTOBUF_TOPICS, SCHEMAS
 
 SAMPLE = os.environ.get("TILTSIM_MCAP_SAMPLE", "")
 
 pytestmark = pytest.mark.skipif(
     not SAMPLE, reason="TILTSIM_MCAP_SAMPLE does not name a tiltsim MCAP log"
 )
-
-SCHEMAS = {
-    "/state": "tiltsim.State",
-    "/forces": "tiltsim.Forces",
-    "/actuators": "tiltsim.Actuators",
-    "/sensors": "tiltsim.Sensors",
-    "/controller": "tiltsim.Controller",
-    "/pilot": "tiltsim.Pilot",
-    "/events": "tiltsim.Event",
-    "/tf": "foxglove.FrameTransform",
-    "/pose": "foxglove.PoseInFrame",
-}
-
-PROTOBUF = {
-    "/state",
-    "/forces",
-    "/actuators",
-    "/sensors",
-    "/pilot",
-    "/controller",
-    "/tf",
-    "/pose",
-}
 
 Decoded = Tuple[str, int, Dict[str, Any]]
 
@@ -127,7 +105,7 @@ def test_channels_and_schemas(summary: Any) -> None:
 
     for ch in topics.values():
         schema = summary.schemas[ch.schema_id]
-        if ch.topic in PROTOBUF:
+        if ch.topic in PROTOBUF_TOPICS:
             assert schema.encoding == "protobuf", ch.topic
             assert ch.message_encoding == "protobuf", ch.topic
             files = FileDescriptorSet.FromString(schema.data).file
@@ -164,7 +142,7 @@ def test_counts_match_the_statistics(summary: Any, messages: List[Decoded]) -> N
 
 def test_metadata(metadata: Dict[str, Dict[str, str]]) -> None:
     assert {"tiltsim", "scenario", "aircraft", "run"} <= set(metadata)
-    assert metadata["tiltsim"]["log_format"] == "3"
+    assert metadata["tiltsim"]["log_format"] == LOG_FORMAT
     assert metadata["tiltsim"]["version"]
     assert {"path", "text"} <= set(metadata["scenario"])
     assert {"path", "text"} <= set(metadata["aircraft"])

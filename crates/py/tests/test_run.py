@@ -22,24 +22,12 @@ import numpy as np
 import pytest
 
 import tiltsim
+from log_format import LOG_FORMAT, PROTOBUF_TOPICS, SCHEMAS
 
 G0 = 9.80665
 DURATION_S = 2.0
 LOG_RATE_HZ = 50.0
 ALTITUDE_M = 50.0
-
-TILTSIM_SCHEMAS = {
-    "/state": "tiltsim.State",
-    "/forces": "tiltsim.Forces",
-    "/actuators": "tiltsim.Actuators",
-    "/sensors": "tiltsim.Sensors",
-    "/controller": "tiltsim.Controller",
-    "/pilot": "tiltsim.Pilot",
-    "/events": "tiltsim.Event",
-    "/tf": "foxglove.FrameTransform",
-    "/pose": "foxglove.PoseInFrame",
-}
-
 
 def load_toml(text: str) -> Dict[str, Any]:
     """`text` parsed by the standard library's TOML reader (Python 3.11+, else tomli)."""
@@ -324,7 +312,7 @@ def test_outputs_written(scenario: Path, tmp_path: Path) -> None:
 
 def test_read_log_matches_the_run(result: tiltsim.RunResult, log: tiltsim.Log) -> None:
     assert log.status["complete"] and log.status["truncated"] is None
-    assert set(TILTSIM_SCHEMAS) <= set(log.topics) and "/state" in log
+    assert set(SCHEMAS) <= set(log.topics) and "/state" in log
     assert result.log is not None and result.log_path == log.path
     assert log.status["messages"] == result.log["total_messages"]
     assert log.status["expected_messages"] == result.log["messages"]
@@ -385,20 +373,6 @@ def test_read_log_errors(tmp_path: Path) -> None:
 # --- the log, opened with the official MCAP reader ---------------------------------------
 
 
-# Log format 3: these channels are protobuf (/tf and /pose with Foxglove's schemas), the
-# others JSON.
-PROTOBUF_TOPICS = {
-    "/state",
-    "/forces",
-    "/actuators",
-    "/sensors",
-    "/pilot",
-    "/controller",
-    "/tf",
-    "/pose",
-}
-
-
 def _proto_message(schema: Any) -> Any:
     """The descriptor (``DescriptorProto``) a protobuf channel's schema names."""
     from google.protobuf.descriptor_pb2 import FileDescriptorSet
@@ -447,7 +421,7 @@ def test_official_reader_channels_and_schemas(official: Dict[str, Any]) -> None:
     summary = official["summary"]
     assert summary is not None
     topics = {ch.topic: ch for ch in summary.channels.values()}
-    for topic, name in TILTSIM_SCHEMAS.items():
+    for topic, name in SCHEMAS.items():
         assert topic in topics, topic
         schema = summary.schemas[topics[topic].schema_id]
         assert schema.name == name
@@ -535,7 +509,7 @@ def test_official_reader_values(official: Dict[str, Any], result: tiltsim.RunRes
 def test_official_reader_metadata(official: Dict[str, Any], result: tiltsim.RunResult) -> None:
     meta = official["metadata"]
     assert {"tiltsim", "scenario", "aircraft", "run"} <= set(meta)
-    assert meta["tiltsim"]["log_format"] == "3"
+    assert meta["tiltsim"]["log_format"] == LOG_FORMAT
     assert meta["tiltsim"]["version"] == tiltsim.__version__
     assert meta["scenario"]["text"] == result.scenario_text
     assert meta["scenario"]["path"] == result.scenario_path
