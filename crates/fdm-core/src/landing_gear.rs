@@ -365,6 +365,7 @@ impl LandingGear {
 
     /// Forces and moments of all wheels on flat ground at NED down-coordinate
     /// `ground_down_m` \[m\] (positive down), for body state `state` and inputs `inputs`.
+    #[inline]
     pub fn evaluate(
         &self,
         state: &GearBodyState,
