@@ -685,31 +685,21 @@ impl RunLog {
                 e.int(1, seconds);
                 e.int(2, nanos);
             };
-            let xyz = |e: &mut Encoder<'_>| {
-                for (k, v) in p.into_iter().enumerate() {
-                    e.double(k as u32 + 1, v);
-                }
-            };
-            let xyzw = |e: &mut Encoder<'_>| {
-                for (k, v) in q.into_iter().enumerate() {
-                    e.double(k as u32 + 1, v);
-                }
-            };
             // foxglove.FrameTransform
             self.write_encoded(TF, t_ns, |e| {
                 e.message(1, stamp);
                 e.text(2, WORLD_FRAME);
                 e.text(3, BODY_FRAME);
-                e.message(4, xyz);
-                e.message(5, xyzw);
+                e.message(4, |v| numbered_doubles(v, &p));
+                e.message(5, |r| numbered_doubles(r, &q));
             })?;
             // foxglove.PoseInFrame
             self.write_encoded(POSE, t_ns, |e| {
                 e.message(1, stamp);
                 e.text(2, WORLD_FRAME);
                 e.message(3, |pose| {
-                    pose.message(1, xyz);
-                    pose.message(2, xyzw);
+                    pose.message(1, |v| numbered_doubles(v, &p));
+                    pose.message(2, |r| numbered_doubles(r, &q));
                 });
             })?;
         }
@@ -952,6 +942,14 @@ impl Drop for RunLog {
         if self.writer.is_some() {
             let _ = self.finish_inner();
         }
+    }
+}
+
+/// `values` as the `double` fields 1, 2, … of a message (`foxglove.Vector3` x, y, z;
+/// `foxglove.Quaternion` x, y, z, w).
+fn numbered_doubles(e: &mut Encoder<'_>, values: &[f64]) {
+    for (number, &v) in (1..).zip(values) {
+        e.double(number, v);
     }
 }
 
