@@ -13,6 +13,12 @@
 #             Debian's cargo/rustc are called by absolute path, because rustup's proxies
 #             in ~/.cargo/bin usually come first on PATH.
 #
+# Either way the checkout's own path is mapped to `tiltsim` in what the compiler records
+# (--remap-path-prefix, added to the caller's CARGO_ENCODED_RUSTFLAGS or RUSTFLAGS): the
+# firmware/ workspace reaches fdm-core and fbw as path dependencies outside it, whose
+# panic locations would otherwise hold the absolute path, so that an image would depend
+# on where the repository was cloned (scripts/lib/firmware.sh checks it does not).
+#
 # After `embedded_select_toolchain`:
 #   EMBEDDED_MODE            rustup | debian
 #   EMBEDDED_CARGO[@]        command prefix that runs the selected cargo (with its env)
@@ -21,6 +27,7 @@
 # Helpers: embedded_apt_ensure PKG..., embedded_log MSG..., embedded_die MSG...
 
 EMBEDDED_TARGET=thumbv7em-none-eabihf
+EMBEDDED_REPO=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 EMBEDDED_DEBIAN_PACKAGES=(rustc-web cargo-web rust-web-src lld)
 EMBEDDED_DEBIAN_CARGO=/usr/bin/cargo
 EMBEDDED_DEBIAN_RUSTC=/usr/bin/rustc
@@ -64,10 +71,26 @@ embedded_rustup_has_target() {
         rustup target list --installed 2>/dev/null | grep -qx "$EMBEDDED_TARGET"
 }
 
+# The caller's compiler flags (CARGO_ENCODED_RUSTFLAGS, else RUSTFLAGS split at spaces)
+# and the checkout's path remapped, as one CARGO_ENCODED_RUSTFLAGS value.
+embedded_rustflags() {
+    local flags=() flag
+    if [[ -n ${CARGO_ENCODED_RUSTFLAGS:-} ]]; then
+        IFS=$'\x1f' read -r -a flags <<<"$CARGO_ENCODED_RUSTFLAGS"
+    elif [[ -n ${RUSTFLAGS:-} ]]; then
+        read -r -a flags <<<"$RUSTFLAGS"
+    fi
+    flags+=("--remap-path-prefix=$EMBEDDED_REPO=tiltsim")
+    local IFS=$'\x1f'
+    printf '%s' "${flags[*]}"
+}
+
 embedded_select_toolchain() {
+    local rustflags
+    rustflags=$(embedded_rustflags)
     if embedded_rustup_has_target; then
         EMBEDDED_MODE=rustup
-        EMBEDDED_CARGO=(cargo)
+        EMBEDDED_CARGO=(env CARGO_ENCODED_RUSTFLAGS="$rustflags" cargo)
         EMBEDDED_BUILD_STD=()
     else
         EMBEDDED_MODE=debian
@@ -80,7 +103,8 @@ embedded_select_toolchain() {
             embedded_die "rust sources for -Zbuild-std not found at $src (package rust-web-src)"
         "$EMBEDDED_DEBIAN_RUSTC" --print target-list | grep -qx "$EMBEDDED_TARGET" ||
             embedded_die "$EMBEDDED_DEBIAN_RUSTC does not know $EMBEDDED_TARGET"
-        EMBEDDED_CARGO=(env RUSTC="$EMBEDDED_DEBIAN_RUSTC" RUSTC_BOOTSTRAP=1 "$EMBEDDED_DEBIAN_CARGO")
+        EMBEDDED_CARGO=(env CARGO_ENCODED_RUSTFLAGS="$rustflags" RUSTC="$EMBEDDED_DEBIAN_RUSTC"
+            RUSTC_BOOTSTRAP=1 "$EMBEDDED_DEBIAN_CARGO")
         EMBEDDED_BUILD_STD=(-Zbuild-std=core)
     fi
     embedded_log "toolchain: $EMBEDDED_MODE ($("${EMBEDDED_CARGO[@]}" --version), $(

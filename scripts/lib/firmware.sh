@@ -12,6 +12,11 @@
 #       and sets FIRMWARE_FLASH_BYTES, FIRMWARE_RAM_BYTES, FIRMWARE_STACK_BYTES. Fails if
 #       the ELF has another allocated section (it would be counted nowhere).
 #
+#   firmware_check_no_checkout_path ELF
+#       Fails, naming the first string found, if ELF holds the checkout's absolute path
+#       ($EMBEDDED_REPO): the image would then depend on where the repository was cloned
+#       (the path is remapped at build time, scripts/lib/embedded-toolchain.sh).
+#
 #   firmware_check_limit NAME VALUE MAX
 #       Fails with a message if VALUE > MAX, else prints that it is within.
 #
@@ -93,6 +98,16 @@ firmware_join() {
     local x
     for x in "$@"; do out+=$sep$x; done
     printf '%s' "$out"
+}
+
+firmware_check_no_checkout_path() {
+    local elf=$1 pattern found
+    pattern="$(printf '%s' "$EMBEDDED_REPO" | sed 's/[][\.*^$+?(){}|]/\\&/g')/[[:graph:]]*"
+    found=$(grep -a -o -E -m 1 "$pattern" "$elf" | head -n 1) || true
+    if [[ -n $found ]]; then
+        embedded_die "${elf##*/} holds the checkout's path: $found (built without the path remapped?)"
+    fi
+    echo "${elf##*/}: no checkout path in the image"
 }
 
 firmware_check_limit() {

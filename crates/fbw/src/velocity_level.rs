@@ -170,7 +170,8 @@ impl TransitionSchedule {
                     reason: "every value must be finite",
                 });
             }
-            if k > 0 && !(p.airspeed_mps > points[k - 1].airspeed_mps) {
+            let previous = k.checked_sub(1).and_then(|j| points.get(j));
+            if previous.is_some_and(|q| !(p.airspeed_mps > q.airspeed_mps)) {
                 return Err(FbwError::InvalidParameter {
                     parameter: "schedule airspeed_mps",
                     value: p.airspeed_mps,
@@ -187,7 +188,7 @@ impl TransitionSchedule {
 
     /// The points.
     pub fn points(&self) -> &[SchedulePoint] {
-        &self.points[..self.len]
+        &self.points[..self.len.min(MAX_SCHEDULE_POINTS)]
     }
 
     /// The schedule at `airspeed_mps` (a non-finite airspeed gives the first point; the
@@ -201,9 +202,9 @@ impl TransitionSchedule {
         if !v.is_finite() || v <= first.airspeed_mps {
             return first;
         }
-        for k in 1..p.len() {
-            if v <= p[k].airspeed_mps {
-                let (a, b) = (&p[k - 1], &p[k]);
+        for pair in p.windows(2) {
+            let [a, b] = pair else { continue };
+            if v <= b.airspeed_mps {
                 let w = (v - a.airspeed_mps) / (b.airspeed_mps - a.airspeed_mps);
                 let mix = |x: Real, y: Real| x + w * (y - x);
                 let mut speed_revps = [0.0; MAX_ENGINES];
@@ -220,7 +221,7 @@ impl TransitionSchedule {
                 };
             }
         }
-        p[p.len() - 1]
+        p.last().copied().unwrap_or(first)
     }
 }
 
@@ -613,10 +614,10 @@ impl VelocityLevel {
 
         // References.
         let pts = p.schedule.points();
-        let (v_lo, v_hi) = (
-            pts[0].airspeed_mps.max(0.0),
-            pts[pts.len() - 1].airspeed_mps,
-        );
+        let (v_lo, v_hi) = match (pts.first(), pts.last()) {
+            (Some(first), Some(last)) => (first.airspeed_mps.max(0.0), last.airspeed_mps),
+            _ => (0.0, 0.0),
+        };
         let v_raw = finite_or(input.airspeed_cmd_mps, self.v_ref_mps);
         let v_cmd = v_raw.clamp(v_lo, v_hi.max(v_lo));
         let airspeed_cmd_limited = v_cmd != v_raw;

@@ -232,7 +232,7 @@ fn table<W: Walker>(w: &mut W, t: &mut CoefficientTable) {
         real(w, &mut p.c_t);
         real(w, &mut p.c_p);
     }
-    match CoefficientTable::new(&points[..len]) {
+    match CoefficientTable::new(&points[..len.min(TABLE_CAPACITY)]) {
         Ok(read) => *t = read,
         Err(_) => w.refuse("propeller.table", f64::NAN),
     }
