@@ -3,18 +3,27 @@
 //! open-loop controller at 100 Hz, every sensor, Dryden turbulence) — with the MCAP log at
 //! 100 Hz (the issue's figure), without the log, and the bare plant (RK4 of the model
 //! alone, the same steps) — medians of five runs each, measured in the same process.
+//! Then the `mcap` writer alone: the logged run's messages, read back, written again with
+//! the runner's writer options and chunk period (no model, no encoding), which bounds the
+//! real-time factor of any run that writes this log.
 //!
 //! `cargo bench -p sim-cli --bench sil_run`
 use fdm_core::evaluator::Evaluator;
 use fdm_core::integrator::rk4_step;
 use fdm_core::tiltrotor::{Faults, StateVector};
 use fdm_core::Vector3;
+use mcap::records::MessageHeader;
 use sim_cli::controller::OpenLoop;
+use sim_cli::log_mcap::mcap_write_options;
 use sim_cli::scenario_file::Scenario;
-use sim_cli::sil_run::{initial_point, run, RunOptions};
+use sim_cli::sil_run::{initial_point, run, RunOptions, LOG_ZSTD_LEVEL};
+use std::collections::BTreeMap;
 use std::hint::black_box;
 use std::path::Path;
 use std::time::Instant;
+
+/// The runner's chunk period, `LogOptions`' default (0.5 s of log time).
+const CHUNK_PERIOD_NS: u64 = 500_000_000;
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -63,6 +72,7 @@ fn main() {
         black_box(x);
         bare.push(t0.elapsed().as_secs_f64());
     }
+    let writer_alone = replay_times(&log, &dir.join("replay.mcap"), runs);
     let _ = std::fs::remove_dir_all(&dir);
     let d = s.duration_s;
     let (a, b, c) = (median(logged), median(unlogged), median(bare));
@@ -87,4 +97,75 @@ fn main() {
         100.0 * (b - c) / c,
         100.0 * (a - b) / c
     );
+    let (w, messages) = writer_alone;
+    println!(
+        "  mcap writer alone       : {w:.3} s wall for the run's {messages} messages \
+         (replayed), so no run writing this log exceeds {:.0}× real time",
+        d / w
+    );
+}
+
+/// Median wall time of `runs` replays of the log at `source` into `out` through the `mcap`
+/// writer with the runner's options ([`mcap_write_options`] at [`LOG_ZSTD_LEVEL`]), a chunk
+/// closed every [`CHUNK_PERIOD_NS`] of log time as the runner's `LogOptions` default
+/// does; and the number of messages.
+fn replay_times(source: &Path, out: &Path, runs: usize) -> (f64, usize) {
+    let bytes = std::fs::read(source).expect("the benchmark log reads");
+    // Id, topic, message encoding, schema name, schema encoding and data.
+    let mut channels: Vec<(u16, String, String, String, String, Vec<u8>)> = Vec::new();
+    let mut messages = Vec::new();
+    for m in mcap::MessageStream::new(&bytes).expect("the log opens") {
+        let m = m.expect("every message reads");
+        let c = &m.channel;
+        let index = match channels.iter().position(|(id, ..)| *id == c.id) {
+            Some(k) => k,
+            None => {
+                let schema = c.schema.as_ref().expect("every channel has a schema");
+                channels.push((
+                    c.id,
+                    c.topic.clone(),
+                    c.message_encoding.clone(),
+                    schema.name.clone(),
+                    schema.encoding.clone(),
+                    schema.data.to_vec(),
+                ));
+                channels.len() - 1
+            }
+        };
+        messages.push((index, m.sequence, m.log_time, m.data.to_vec()));
+    }
+    let mut times = Vec::new();
+    for _ in 0..runs {
+        let t0 = Instant::now();
+        let file = std::fs::File::create(out).expect("the replay file");
+        let mut w = mcap_write_options(LOG_ZSTD_LEVEL)
+            .create(std::io::BufWriter::new(file))
+            .expect("the replay writer");
+        let ids: Vec<u16> = channels
+            .iter()
+            .map(|(_, topic, encoding, name, schema_encoding, data)| {
+                let schema = w.add_schema(name, schema_encoding, data).expect("schema");
+                w.add_channel(schema, topic, encoding, &BTreeMap::new())
+                    .expect("channel")
+            })
+            .collect();
+        let mut chunk_start = None;
+        for (index, sequence, t_ns, data) in &messages {
+            if chunk_start.is_some_and(|t0: u64| t_ns.saturating_sub(t0) >= CHUNK_PERIOD_NS) {
+                w.flush().expect("chunk");
+                chunk_start = None;
+            }
+            chunk_start.get_or_insert(*t_ns);
+            let header = MessageHeader {
+                channel_id: ids[*index],
+                sequence: *sequence,
+                log_time: *t_ns,
+                publish_time: *t_ns,
+            };
+            w.write_to_known_channel(&header, data).expect("message");
+        }
+        w.finish().expect("the replay finishes");
+        times.push(t0.elapsed().as_secs_f64());
+    }
+    (median(times), messages.len())
 }

@@ -504,6 +504,19 @@ impl std::fmt::Debug for RunLog {
     }
 }
 
+/// The `mcap` writer's options of every run log: zstd chunks at `zstd_level`, one thread
+/// (chunks are small and closed often: no worker pool), chunks closed by [`RunLog`]'s own
+/// policy (time, count, bytes) rather than by the writer's size target. Public so that
+/// the SIL benchmark can time the writer alone with the runner's settings.
+pub fn mcap_write_options(zstd_level: u32) -> WriteOptions {
+    WriteOptions::new()
+        .compression(Some(mcap::Compression::Zstd))
+        .compression_level(zstd_level)
+        .compression_threads(0)
+        .chunk_size(None)
+        .library(format!("tiltsim {}", env!("CARGO_PKG_VERSION")))
+}
+
 /// Bytes of a message record beyond its payload (opcode, length, header).
 const MESSAGE_OVERHEAD: u64 = 1 + 8 + 2 + 4 + 8 + 8;
 
@@ -527,14 +540,7 @@ impl RunLog {
         }
         let file = File::create(path).map_err(|e| Error::io(path, e))?;
         let me = |e| mcap_error(path, e);
-        let mut writer = WriteOptions::new()
-            .compression(Some(mcap::Compression::Zstd))
-            .compression_level(opts.zstd_level)
-            // Chunks are small and closed often: one thread, no worker pool.
-            .compression_threads(0)
-            // Chunks are closed by this writer's own policy (time, count, bytes).
-            .chunk_size(None)
-            .library(format!("tiltsim {}", env!("CARGO_PKG_VERSION")))
+        let mut writer = mcap_write_options(opts.zstd_level)
             .create(BufWriter::new(file))
             .map_err(me)?;
 

@@ -58,6 +58,11 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::time::Instant;
 
+/// zstd level of the run logs: 1, faster than zstd's default level and on these logs no
+/// larger (the 120 s benchmark scenario: 14.1 MB against 15.1 MB). `mcap`'s level is a
+/// `u32`, so zstd's faster negative levels cannot be asked for.
+pub const LOG_ZSTD_LEVEL: u32 = 1;
+
 const DEG: f64 = std::f64::consts::PI / 180.0;
 
 /// Speed relative to the Earth above which a run has diverged \[m/s\].
@@ -579,11 +584,9 @@ pub fn run(
             meta.extra
                 .insert("controller".into(), controller.name().to_string());
             meta.extra.insert("plant_step_s".into(), h.to_string());
-            // zstd level 1: faster than zstd's default level, and on these logs no larger
-            // (the 120 s benchmark scenario: 14.1 MB against 15.1 MB).
             let log = LogOptions::new()
                 .frames(s.log_frames)
-                .zstd_level(1)
+                .zstd_level(LOG_ZSTD_LEVEL)
                 .create(p, &meta)?;
             Some(Logger {
                 log,
