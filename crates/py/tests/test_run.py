@@ -283,16 +283,20 @@ def test_scenario_errors_name_file_key_and_reason(root: Path, tmp_path: Path) ->
     assert issubclass(tiltsim.ConfigError, tiltsim.TiltsimError)
 
 
-def test_to_pandas(result: tiltsim.RunResult, monkeypatch: pytest.MonkeyPatch) -> None:
-    try:
-        import pandas  # noqa: F401
-    except ImportError:
-        pass
-    else:
-        df = result.to_pandas()
-        assert df.index.name == "time" and len(df) == len(result)
-        assert list(df.columns) == result.names[1:]
-        assert np.array_equal(df["altitude_m"].to_numpy(), result["altitude_m"])
+def test_to_pandas(result: tiltsim.RunResult) -> None:
+    # scripts/python-tests installs pandas, so this runs there; a skip elsewhere is shown.
+    pytest.importorskip("pandas")
+    df = result.to_pandas()
+    assert df.index.name == "time" and len(df) == len(result)
+    assert list(df.columns) == result.names[1:]
+    assert np.array_equal(df.index.to_numpy(), result["time"])
+    for name in result.names[1:]:
+        assert np.array_equal(df[name].to_numpy(), result[name]), name
+
+
+def test_to_pandas_without_pandas(
+    result: tiltsim.RunResult, monkeypatch: pytest.MonkeyPatch
+) -> None:
     monkeypatch.setitem(sys.modules, "pandas", None)  # makes `import pandas` fail
     with pytest.raises(ImportError, match=r"RunResult\.to_pandas\(\) needs pandas"):
         result.to_pandas()
