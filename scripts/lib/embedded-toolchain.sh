@@ -16,8 +16,10 @@
 # Either way the checkout's own path is mapped to `tiltsim` in what the compiler records
 # (--remap-path-prefix, added to the caller's CARGO_ENCODED_RUSTFLAGS or RUSTFLAGS): the
 # firmware/ workspace reaches fdm-core and fbw as path dependencies outside it, whose
-# panic locations would otherwise hold the absolute path, so that an image would depend
-# on where the repository was cloned (scripts/lib/firmware.sh checks it does not).
+# panic locations would otherwise hold the absolute path of the build machine's checkout
+# (scripts/lib/firmware.sh checks the images hold none). The images still differ between
+# checkouts: cargo's hashes of those dependencies, and so their symbol names, cover
+# their absolute path (README "No checkout path in the images").
 #
 # After `embedded_select_toolchain`:
 #   EMBEDDED_MODE            rustup | debian

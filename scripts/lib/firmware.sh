@@ -14,8 +14,8 @@
 #
 #   firmware_check_no_checkout_path ELF
 #       Fails, naming the first string found, if ELF holds the checkout's absolute path
-#       ($EMBEDDED_REPO): the image would then depend on where the repository was cloned
-#       (the path is remapped at build time, scripts/lib/embedded-toolchain.sh).
+#       ($EMBEDDED_REPO), the build machine's, which is remapped at build time
+#       (scripts/lib/embedded-toolchain.sh).
 #
 #   firmware_check_limit NAME VALUE MAX
 #       Fails with a message if VALUE > MAX, else prints that it is within.
