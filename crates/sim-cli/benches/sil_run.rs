@@ -14,16 +14,13 @@ use fdm_core::tiltrotor::{Faults, StateVector};
 use fdm_core::Vector3;
 use mcap::records::MessageHeader;
 use sim_cli::controller::OpenLoop;
-use sim_cli::log_mcap::mcap_write_options;
+use sim_cli::log_mcap::{mcap_write_options, DEFAULT_CHUNK_PERIOD_S};
 use sim_cli::scenario_file::Scenario;
 use sim_cli::sil_run::{initial_point, run, RunOptions, LOG_ZSTD_LEVEL};
 use std::collections::BTreeMap;
 use std::hint::black_box;
 use std::path::Path;
 use std::time::Instant;
-
-/// The runner's chunk period, `LogOptions`' default (0.5 s of log time).
-const CHUNK_PERIOD_NS: u64 = 500_000_000;
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -107,8 +104,9 @@ fn main() {
 
 /// Median wall time of `runs` replays of the log at `source` into `out` through the `mcap`
 /// writer with the runner's options ([`mcap_write_options`] at [`LOG_ZSTD_LEVEL`]), a chunk
-/// closed every [`CHUNK_PERIOD_NS`] of log time as the runner's `LogOptions` default
-/// does; and the number of messages.
+/// closed every [`DEFAULT_CHUNK_PERIOD_S`] of log time as the runner does (its other
+/// limits, 5000 messages or 1 MiB, are not reached here: about 400 messages and 105 kB a
+/// chunk); and the number of messages.
 fn replay_times(source: &Path, out: &Path, runs: usize) -> (f64, usize) {
     let bytes = std::fs::read(source).expect("the benchmark log reads");
     // Id, topic, message encoding, schema name, schema encoding and data.
@@ -149,9 +147,10 @@ fn replay_times(source: &Path, out: &Path, runs: usize) -> (f64, usize) {
                     .expect("channel")
             })
             .collect();
+        let period_ns = (DEFAULT_CHUNK_PERIOD_S * 1e9).round() as u64;
         let mut chunk_start = None;
         for (index, sequence, t_ns, data) in &messages {
-            if chunk_start.is_some_and(|t0: u64| t_ns.saturating_sub(t0) >= CHUNK_PERIOD_NS) {
+            if chunk_start.is_some_and(|t0: u64| t_ns.saturating_sub(t0) >= period_ns) {
                 w.flush().expect("chunk");
                 chunk_start = None;
             }

@@ -352,10 +352,13 @@ pub struct LogOptions {
     extra_channels: Vec<(String, String, Value)>,
 }
 
+/// The default chunk period of [`LogOptions`] \[s of simulated time\].
+pub const DEFAULT_CHUNK_PERIOD_S: f64 = 0.5;
+
 impl Default for LogOptions {
     fn default() -> Self {
         Self {
-            chunk_period_s: 0.5,
+            chunk_period_s: DEFAULT_CHUNK_PERIOD_S,
             chunk_max_messages: 5000,
             chunk_max_bytes: 1 << 20,
             zstd_level: 0,
