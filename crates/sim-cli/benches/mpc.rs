@@ -5,7 +5,7 @@
 //! scenario files given as arguments) closed loop on the nonlinear plant, without a log,
 //! and prints per step: the median, 99th percentile and maximum of the wall time of
 //! condensing plus solving, and of the QP solve alone (clarabel's own `solve_time`
-//! is not used: it accumulates over the solves of a reused solver). Targets (issue 9): p99 below
+//! is not used: it accumulates over the solves of a reused solver). Targets: p99 below
 //! the 1 ms control step, median below 0.2 ms on one core. The machine is shared:
 //! quote medians, and expect the tail to carry the other jobs' noise.
 use sim_cli::mpc_controller::MpcController;

@@ -1,7 +1,7 @@
 //! Real-time factor of the SIL runner on the 120 s benchmark scenario
 //! (`assets/scenarios/evtol_cruise_turbulence.toml`: the 8-rotor eVTOL, RK4 at 1 kHz, the
 //! open-loop controller at 100 Hz, every sensor, Dryden turbulence) — with the MCAP log at
-//! 100 Hz (the figure), without the log, and the bare plant (RK4 of the model
+//! 100 Hz (the headline figure), without the log, and the bare plant (RK4 of the model
 //! alone, the same steps) — medians of five runs each, measured in the same process.
 //! Then the `mcap` writer alone: the logged run's messages, read back, written again with
 //! the runner's writer options and chunk period (no model, no encoding), which bounds the

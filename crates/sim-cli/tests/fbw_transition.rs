@@ -6,7 +6,7 @@
 //! vehicle from hover to its 68 m/s cruise at 304.8 m (`uam_transition.toml`: altitude
 //! within 1 m).
 //!
-//! What is checked, against the requirements and the published design's results
+//! What is checked, against the requirements and the published design's results
 //! (METHODS §3.7: about 1 m lost going forward, about 5 m coming back, with overshoot and
 //! oscillation): both conversions complete (cruise reached at tilt 0, hover reached at the
 //! hover tilt), the airspeed overshoot stays within 0.5 m/s of the command, the altitude

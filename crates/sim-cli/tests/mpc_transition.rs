@@ -1,4 +1,4 @@
-//! The LPV MPC closed on the nonlinear plant (METHODS §5, issue 9).
+//! The LPV MPC closed on the nonlinear plant (METHODS §5).
 //!
 //! - The transition of the 6-rotor UAM vehicle, hover → 68 m/s at 304.8 m, 2°/s over
 //!   45 s, then 25 s of settling, with 4 and with 10 models: speed-tracking RMSE and
