@@ -149,6 +149,8 @@ def test_metadata(metadata: Dict[str, Dict[str, str]]) -> None:
 
 
 def test_values(messages: List[Decoded], metadata: Dict[str, Dict[str, str]]) -> None:
+    from google.protobuf.timestamp_pb2 import Timestamp
+
     states = [(t, m) for topic, t, m in messages if topic == "/state"]
     tfs = {t: m for topic, t, m in messages if topic == "/tf"}
     poses = {t: m for topic, t, m in messages if topic == "/pose"}
@@ -159,8 +161,6 @@ def test_values(messages: List[Decoded], metadata: Dict[str, Dict[str, str]]) ->
         tf = tfs[log_time]
         assert (tf["parent_frame_id"], tf["child_frame_id"]) == ("world", "base_link")
         # google.protobuf.Timestamp, in the proto3 JSON mapping an RFC 3339 string.
-        from google.protobuf.timestamp_pb2 import Timestamp
-
         stamp = Timestamp()
         stamp.FromJsonString(tf["timestamp"])
         assert stamp.seconds * 10**9 + stamp.nanos == log_time

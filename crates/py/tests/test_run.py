@@ -29,6 +29,7 @@ DURATION_S = 2.0
 LOG_RATE_HZ = 50.0
 ALTITUDE_M = 50.0
 
+
 def load_toml(text: str) -> Dict[str, Any]:
     """`text` parsed by the standard library's TOML reader (Python 3.11+, else tomli)."""
     try:

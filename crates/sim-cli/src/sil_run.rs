@@ -58,8 +58,9 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::time::Instant;
 
-/// zstd level of the run logs: 1, faster than zstd's default level and on these logs no
-/// larger (the 120 s benchmark scenario: 14.1 MB against 15.1 MB). `mcap`'s level is a
+/// zstd level of the run logs: 1, cheaper than zstd's default level at about 1 % more
+/// bytes (the 120 s benchmark scenario, log format 3, callgrind: 5.14 G instructions for
+/// the whole run against 5.35 G, a 12.27 MB log against 12.15 MB). `mcap`'s level is a
 /// `u32`, so zstd's faster negative levels cannot be asked for.
 pub const LOG_ZSTD_LEVEL: u32 = 1;
 
